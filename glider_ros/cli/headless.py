@@ -1,0 +1,97 @@
+"""``glider-headless``: run a scenario headless (no ROS) and print its events and metrics.
+
+Usage::
+
+    glider-headless aligned_3d              # by name (config/scenarios/aligned_3d.yaml)
+    glider-headless path/to/scenario.yaml   # by file
+    glider-headless target_700_100_2d --json
+    glider-headless --list
+    glider-headless aligned_3d --integrator dop853   # accuracy reference (slow)
+
+Metric names are documented in :mod:`glider_ros.model.metrics`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from typing import Any
+
+from glider_ros.model.params import GliderConfigError
+from glider_ros.model.scenario import list_scenarios, load_scenario
+from glider_ros.model.simulate import build_mission
+
+
+def _fmt(v: Any) -> str:
+    if isinstance(v, float):
+        return f"{v:.4g}" if abs(v) < 1e4 else f"{v:.1f}"
+    if isinstance(v, (list, tuple)):
+        return "(" + ", ".join(_fmt(c) for c in v) + ")"
+    if isinstance(v, dict):
+        return ", ".join(f"{k}={_fmt(c)}" for k, c in v.items())
+    return str(v)
+
+
+def _jsonable(v: Any) -> Any:
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    if isinstance(v, dict):
+        return {k: _jsonable(c) for k, c in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_jsonable(c) for c in v]
+    return v
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``glider-headless``."""
+    ap = argparse.ArgumentParser(prog="glider-headless", description=__doc__.split("\n")[0])
+    ap.add_argument("scenario", nargs="?", help="scenario name or YAML file")
+    ap.add_argument("--list", action="store_true", help="list the scenarios and exit")
+    ap.add_argument("--json", action="store_true", help="print one JSON document")
+    ap.add_argument("--integrator", choices=("rk4", "dop853"), default="rk4",
+                    help="rk4: fixed step (default); dop853: solve_ivp reference")
+    args = ap.parse_args(argv)
+    if args.list:
+        for name in list_scenarios():
+            print(name)
+        return 0
+    if not args.scenario:
+        ap.error("give a scenario name or file (or --list)")
+    try:
+        sc = load_scenario(args.scenario)
+        mission = build_mission(sc, integrator=args.integrator)
+    except GliderConfigError as exc:
+        print(f"glider-headless: {exc}", file=sys.stderr)
+        return 2
+    wall = time.perf_counter()
+    res = mission.run()
+    wall = time.perf_counter() - wall
+    sim = res.metrics["sim_time_s"]
+    events = [{"t_s": round(e.t, 6), "kind": e.kind, **e.data} for e in res.events]
+    if args.json:
+        doc = {"scenario": sc.name, "model": sc.info.model, "integrator": args.integrator,
+               "wall_time_s": wall, "real_time_factor": sim / wall if wall > 0 else None,
+               "events": events, "metrics": res.metrics}
+        print(json.dumps(_jsonable(doc), indent=2, default=str))
+        return 0
+    print(f"scenario {sc.name} ({sc.info.model}): {sc.info.description}")
+    print("events:")
+    for e in events:
+        rest = {k: v for k, v in e.items() if k not in ("t_s", "kind")}
+        print(f"  {e['t_s']:9.1f} s  {e['kind']:<16} {_fmt(rest)}")
+    print("metrics:")
+    for k, v in res.metrics.items():
+        if k == "switches":
+            for s in v:
+                print(f"  switch              {_fmt(s)}")
+            continue
+        print(f"  {k:<28} {_fmt(v)}")
+    print(f"wall {wall:.2f} s, real-time factor {sim / wall:.0f}x")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,479 @@
+"""Guidance of the thesis' chapter 4: pure logic, no ROS.
+
+2D (vertical plane, thesis §4.1): boundary check (eq. 4.1) + sector-of-sight with the
+course-index memory u0 (eqs. 4.2–4.5), starting downwards (u0 = 2); once the target is
+reached the glider glides up to the surface.
+
+3D (thesis §4.2): boundary check + proximity cylinder (eqs. 4.6–4.7); inside the cylinder an
+upward spiral that is kept until the surface (``NOTES.md`` item 6: the helix is wider than the
+cylinder, read literally 4.7 would dive again). A glider not facing the target first turns with
+the line-of-sight law r_P2d = K·wrap(ψ_d − ψ) (eq. 4.8) while gliding down; during the whole
+transit the heading stays held (``hold_heading``; ``NOTES.md`` item 4: without it a glider
+that turned drifts off the line of sight), with the sign of K flipped on upward legs
+(``NOTES.md`` item 5). The controller applies the heading law every control period from the
+set-point's ψ_d, so the guidance may run slower. With the model integrated here the
+sampled-data loop is stable at the 0.1 s period with or without the heading hold; a 0.2 s hold
+is not, on upward glides (``bench/bench_closed_loop.py`` prints the margin).
+
+Values the thesis lost, chosen here (config/slocum_3d.yaml): K = 0.02 m/rad with
+|r_P2d| ≤ 0.02 m (a 180° turn in ~515 s, roll ≤ ~25° in the turn; K = 0.04 overshoots to
+rolls beyond 90°); final-spiral roll 25° (helix radius 24 m: the surfacing point lies within
+r + 2R of the target; larger rolls leave the small-angle hydrodynamics, NOTES item 6); the
+ballast speed V_d = 0.3 m/s at ξ = −30° in 3D as in 2D (m_bd = 1.0373 kg, m_bu = 0.9627 kg).
+
+"Target reached" in 2D (the thesis leaves it open): the range to the target stops decreasing
+while it is below ``reach_radius`` (the closest approach of that pass), or — if the glider
+misses by more — it passes the vertical through the target (its along-track coordinate
+crosses x_p). Either ends the transit and starts the upward glide to the surface.
+
+Each course index maps to a straight-glide (or spiral) equilibrium computed once, outside this
+module, into a :class:`GlideTable` (see ``glider_ros.model.simulate.build_glide_set``): the
+same ballast for all down glides and for all up glides (m_0 keeps its magnitude), r_P3 fixed.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from enum import IntEnum
+from typing import Any
+
+from glider_ros.model.frames import wrap_angle
+from glider_ros.model.params import NON_NEGATIVE, POSITIVE, GliderConfigError, param
+
+__all__ = [
+    "GlideMode",
+    "GlideTable",
+    "Guidance2D",
+    "Guidance3D",
+    "GuidanceConfig",
+    "GuidanceEvent",
+    "MissionState",
+    "ScheduleGuidance",
+    "Setpoint",
+    "make_guidance",
+]
+
+class GlideMode(IntEnum):
+    """Course of the glider; same numbers as the GlideSetpoint MODE_* constants."""
+
+    HOLD = 0  # no mission: hold the current trim
+    UP = 1  # thesis course index u = 1: upward straight glide
+    DOWN = 2  # u = 2: downward straight glide
+    SPIRAL_UP = 3  # u = 3: upward spiral to the surface
+    TURN = 4  # initial line-of-sight turn (eq. 4.8) while gliding down
+    SURFACE = 5  # after the target: upward straight glide to the surface (2D)
+
+
+class MissionState(IntEnum):
+    """Mission state, as in GuidanceStatus."""
+
+    IDLE = 0
+    TRANSIT = 1
+    SURFACING = 2
+    COMPLETE = 3
+
+
+@dataclass(frozen=True)
+class Setpoint:
+    """What the guidance asks the controller for (one glide equilibrium).
+
+    Attributes
+    ----------
+    mode : GlideMode
+    xi_d : float
+        Glide path angle, rad, positive up.
+    r_p_d : tuple of float
+        Equilibrium movable-mass position, m, body FRD.
+    m_b_d : float
+        Ballast set-point, kg.
+    psi_d : float
+        Desired heading (NED yaw), rad.
+    hold_heading : bool
+        The controller adds r_P2d += sign·K·wrap(ψ_d − ψ) each period, sign −1 on upward
+        glides (ξ_d > 0), +1 otherwise (thesis eq. 4.8, ``NOTES.md`` item 5).
+    heading_gain : float
+        K of eq. 4.8, m/rad.
+    """
+
+    mode: GlideMode
+    xi_d: float
+    r_p_d: tuple[float, float, float]
+    m_b_d: float
+    psi_d: float = 0.0
+    hold_heading: bool = False
+    heading_gain: float = 0.0
+
+
+@dataclass(frozen=True)
+class GlideTable:
+    """Equilibrium set-points of the course indices: (ξ_d rad, r_P m body FRD, m_b kg).
+
+    ``spiral`` is None in 2D.
+    """
+
+    down: tuple[float, tuple[float, float, float], float]
+    up: tuple[float, tuple[float, float, float], float]
+    spiral: tuple[float, tuple[float, float, float], float] | None = None
+
+
+@dataclass(frozen=True)
+class GuidanceConfig:
+    """The ``guidance:`` section of a parameter file (SI units; angles in degrees with a
+    ``_deg`` suffix as people write them, radians through the properties)."""
+
+    d_min: float = param("m", "upper depth boundary (eq. 4.1)", check=NON_NEGATIVE)
+    d_max: float = param("m", "lower depth boundary (eq. 4.1)", check=POSITIVE)
+    xi_up_deg: float = param("deg", "glide path angle of upward legs", check=POSITIVE)
+    xi_down_deg: float = param("deg", "glide path angle of downward legs (negative)")
+    r_p3: float = param("m", "fixed movable-mass position along e3")
+    V_d: float = param("m/s", "speed fixing the down-glide ballast at xi_down", check=POSITIVE)
+    theta_v1_deg: float = param("deg", "sector-of-sight upper ray (eq. 4.3)", default=30.0)
+    theta_v2_deg: float = param("deg", "sector-of-sight lower ray (eq. 4.4)", default=-30.0)
+    reach_radius: float = param(
+        "m", "2D: target reached at the closest approach within this range", check=POSITIVE,
+        default=2.0,
+    )
+    cylinder_radius: float = param(
+        "m", "3D proximity cylinder radius (eq. 4.6)", check=POSITIVE, default=10.0
+    )
+    spiral_roll_deg: float = param("deg", "roll of the final upward spiral (3D)", default=25.0)
+    heading_gain: float = param(
+        "m/rad", "line-of-sight gain K of eq. 4.8", check=NON_NEGATIVE, default=0.02
+    )
+    turn_tolerance_deg: float = param(
+        "deg", "turn complete below this heading error ...", check=POSITIVE, default=5.0
+    )
+    turn_rate_tolerance_deg_s: float = param(
+        "deg/s", "... and below this turn rate", check=POSITIVE, default=0.5
+    )
+    surface_depth: float = param("m", "surfaced when z <= this", default=0.0)
+
+    def __post_init__(self) -> None:
+        if not self.d_min < self.d_max:
+            raise GliderConfigError(f"need d_min < d_max, got {self.d_min}, {self.d_max}")
+        if not self.xi_down_deg < 0.0:
+            raise GliderConfigError(f"xi_down_deg must be < 0, got {self.xi_down_deg}")
+        if not self.theta_v2_deg < self.theta_v1_deg:
+            raise GliderConfigError("need theta_v2_deg < theta_v1_deg")
+
+    @property
+    def xi_up(self) -> float:
+        """Upward glide path angle, rad."""
+        return math.radians(self.xi_up_deg)
+
+    @property
+    def xi_down(self) -> float:
+        """Downward glide path angle, rad."""
+        return math.radians(self.xi_down_deg)
+
+    @property
+    def theta_v1(self) -> float:
+        """Sector-of-sight upper ray, rad."""
+        return math.radians(self.theta_v1_deg)
+
+    @property
+    def theta_v2(self) -> float:
+        """Sector-of-sight lower ray, rad."""
+        return math.radians(self.theta_v2_deg)
+
+    @property
+    def spiral_roll(self) -> float:
+        """Final-spiral roll, rad."""
+        return math.radians(self.spiral_roll_deg)
+
+    @property
+    def turn_tolerance(self) -> float:
+        """Heading error below which the turn is complete, rad."""
+        return math.radians(self.turn_tolerance_deg)
+
+    @property
+    def turn_rate_tolerance(self) -> float:
+        """Turn rate below which the turn is complete, rad/s."""
+        return math.radians(self.turn_rate_tolerance_deg_s)
+
+
+@dataclass(frozen=True)
+class GuidanceEvent:
+    """Something the guidance decided: ``kind`` is one of target_set, mode, boundary,
+    target_reached, cylinder_entered, turn_complete, surfaced, switch, schedule_end;
+    ``data`` holds figures (SI, angles in degrees with ``_deg``)."""
+
+    t: float
+    kind: str
+    data: dict[str, Any] = field(default_factory=dict)
+
+
+class _GuidanceBase:
+    """Common state: target, mission state, mode memory, events."""
+
+    def __init__(self, cfg: GuidanceConfig, table: GlideTable) -> None:
+        self.cfg = cfg
+        self.table = table
+        self.events: list[GuidanceEvent] = []
+        self.mission_state = MissionState.IDLE
+        self.mode = GlideMode.HOLD
+        self.target_ned: tuple[float, float, float] | None = None
+        self.distance_to_target = math.nan
+        self._setpoint: Setpoint | None = None
+
+    def _emit(self, t: float, kind: str, **data: Any) -> None:
+        self.events.append(GuidanceEvent(t, kind, data))
+
+    def _set_mode(self, t: float, mode: GlideMode) -> None:
+        if mode != self.mode:
+            self._emit(t, "mode", mode=mode.name, previous=self.mode.name)
+            self.mode = mode
+
+    def _straight(self, mode: GlideMode, psi_d: float, hold: bool) -> Setpoint:
+        xi, r_p, m_b = self.table.up if mode in (GlideMode.UP, GlideMode.SURFACE) else (
+            self.table.down
+        )
+        return Setpoint(mode, xi, r_p, m_b, psi_d, hold, self.cfg.heading_gain if hold else 0.0)
+
+    def hold_setpoint(self) -> Setpoint:
+        """Set-point while IDLE or COMPLETE: keep the last equilibrium (the down glide before
+        any mission), heading law off."""
+        sp = self._setpoint or self._straight(GlideMode.DOWN, 0.0, False)
+        return Setpoint(GlideMode.HOLD, sp.xi_d, sp.r_p_d, sp.m_b_d, sp.psi_d, False, 0.0)
+
+
+class Guidance2D(_GuidanceBase):
+    """Sector-of-sight + boundary check in the vertical plane (thesis eqs. 4.1–4.5).
+
+    The state passed to :meth:`update` is the planar state ``X2 = [x, z, θ, …]``
+    (only x and z are read).
+    """
+
+    def __init__(self, cfg: GuidanceConfig, table: GlideTable) -> None:
+        super().__init__(cfg, table)
+        self._u0 = GlideMode.DOWN
+        self._prev_range = math.inf
+        self._along_sign = 1.0
+
+    def set_target(self, t: float, target_ned: tuple[float, float, float], state: Any) -> None:
+        """Start (or re-plan) a mission to ``target_ned`` (x, y, z NED, m; y ignored) from the
+        current position in ``state``; the first leg goes down (thesis: u0 = 2)."""
+        x, z = float(state[0]), float(state[1])
+        self.target_ned = (float(target_ned[0]), 0.0, float(target_ned[2]))
+        self._along_sign = 1.0 if self.target_ned[0] >= x else -1.0
+        self._u0 = GlideMode.DOWN
+        self._prev_range = math.inf
+        self.mission_state = MissionState.TRANSIT
+        self._emit(t, "target_set", target_ned=self.target_ned, from_xz=(x, z))
+
+    def update(self, t: float, state: Any) -> Setpoint:
+        """One guidance step at time t (s) from the planar state; returns the set-point."""
+        if self.target_ned is None or self.mission_state in (
+            MissionState.IDLE,
+            MissionState.COMPLETE,
+        ):
+            return self.hold_setpoint()
+        cfg = self.cfg
+        x, z = float(state[0]), float(state[1])
+        xp, zp = self.target_ned[0], self.target_ned[2]
+        rng = math.hypot(xp - x, zp - z)
+        self.distance_to_target = rng
+        if self.mission_state == MissionState.TRANSIT:
+            passed = (xp - x) * self._along_sign <= 0.0
+            closest = rng >= self._prev_range and self._prev_range <= cfg.reach_radius
+            if passed or closest:
+                self._emit(t, "target_reached", range_m=rng, position_xz=(x, z),
+                           criterion="passed" if passed else "closest")
+                self.mission_state = MissionState.SURFACING
+            self._prev_range = rng
+        if self.mission_state == MissionState.SURFACING:
+            if z <= cfg.surface_depth:
+                self._emit(t, "surfaced", position_xz=(x, z), range_m=rng)
+                self.mission_state = MissionState.COMPLETE
+                return self.hold_setpoint()
+            self._set_mode(t, GlideMode.SURFACE)
+            self._setpoint = self._straight(GlideMode.SURFACE, 0.0, False)
+            return self._setpoint
+        # thesis eq. 4.1: boundary check, else sector-of-sight (4.2–4.5) with memory u0
+        if z > cfg.d_max:
+            u = GlideMode.UP
+            if self._u0 != u:
+                self._emit(t, "boundary", which="d_max", depth_m=z)
+        elif z < cfg.d_min:
+            u = GlideMode.DOWN
+            if self._u0 != u:
+                self._emit(t, "boundary", which="d_min", depth_m=z)
+        else:
+            # angles positive up: z is down, so the rise of the line of sight is zg − zp
+            theta_los = math.atan2(z - zp, (xp - x) * self._along_sign)  # eq. 4.2
+            th1 = cfg.theta_v1 - theta_los  # eq. 4.3
+            th2 = cfg.theta_v2 - theta_los  # eq. 4.4
+            if th1 > 0.0 and th2 < 0.0:  # eq. 4.5: inside the sector, keep the course
+                u = self._u0
+            elif abs(th1) < abs(th2):
+                u = GlideMode.UP
+            else:
+                u = GlideMode.DOWN
+        self._u0 = u
+        self._set_mode(t, u)
+        self._setpoint = self._straight(u, 0.0, False)
+        return self._setpoint
+
+
+class Guidance3D(_GuidanceBase):
+    """Boundary check + proximity cylinder + spiral + line-of-sight turn (eqs. 4.6–4.8).
+
+    The state passed to :meth:`update` is the 3D state ``X3`` (position NED and the
+    unit quaternion body→NED, scalar first, are read).
+    """
+
+    def __init__(self, cfg: GuidanceConfig, table: GlideTable) -> None:
+        if table.spiral is None:
+            raise GliderConfigError("3D guidance needs a spiral equilibrium in its GlideTable")
+        super().__init__(cfg, table)
+        self._u0 = GlideMode.DOWN
+        self._prev_psi: tuple[float, float] | None = None
+        self._turning = False
+
+    def set_target(self, t: float, target_ned: tuple[float, float, float], state: Any) -> None:
+        """Start (or re-plan) a mission to ``target_ned`` (x, y NED, m; the target is on the
+        surface, its z is ignored) from the current position: a line-of-sight turn while
+        gliding down if the heading error exceeds ``turn_tolerance``, else straight down."""
+        self.target_ned = (float(target_ned[0]), float(target_ned[1]), 0.0)
+        self.mission_state = MissionState.TRANSIT
+        self._u0 = GlideMode.DOWN
+        self._prev_psi = None
+        err = self._heading_error(state)
+        self._emit(t, "target_set", target_ned=self.target_ned,
+                   from_ned=(float(state[0]), float(state[1]), float(state[2])),
+                   heading_error_deg=math.degrees(err))
+        self.mode = GlideMode.HOLD
+        self._turning = abs(err) >= self.cfg.turn_tolerance
+
+    @staticmethod
+    def yaw(state: Any) -> float:
+        """NED yaw ψ (rad) of the quaternion in X3[3:7] (thesis eq. 2.11 convention)."""
+        q0, q1, q2, q3 = float(state[3]), float(state[4]), float(state[5]), float(state[6])
+        return math.atan2(2.0 * (q0 * q3 + q1 * q2), 1.0 - 2.0 * (q2 * q2 + q3 * q3))
+
+    def psi_d(self, state: Any) -> float:
+        """Line-of-sight heading to the target, rad (thesis §4.2.3)."""
+        assert self.target_ned is not None
+        dy = self.target_ned[1] - float(state[1])
+        return math.atan2(dy, self.target_ned[0] - float(state[0]))
+
+    def _heading_error(self, state: Any) -> float:
+        return wrap_angle(self.psi_d(state) - self.yaw(state))
+
+    def update(self, t: float, state: Any) -> Setpoint:
+        """One guidance step at time t (s) from the 3D state; returns the set-point."""
+        if self.target_ned is None or self.mission_state in (
+            MissionState.IDLE,
+            MissionState.COMPLETE,
+        ):
+            return self.hold_setpoint()
+        cfg = self.cfg
+        x, y, z = float(state[0]), float(state[1]), float(state[2])
+        xp, yp = self.target_ned[0], self.target_ned[1]
+        self.distance_to_target = math.hypot(xp - x, yp - y)
+        psi = self.yaw(state)
+        psi_d = self.psi_d(state)
+        if self.mission_state == MissionState.SURFACING:
+            if z <= cfg.surface_depth:
+                self._emit(t, "surfaced", position_ned=(x, y, z),
+                           distance_m=self.distance_to_target)
+                self.mission_state = MissionState.COMPLETE
+                return self.hold_setpoint()
+            return self._setpoint  # type: ignore[return-value]
+        # thesis eq. 4.6/4.7: proximity cylinder first
+        if (x - xp) ** 2 + (y - yp) ** 2 <= cfg.cylinder_radius**2:
+            self._emit(t, "cylinder_entered", position_ned=(x, y, z),
+                       distance_m=self.distance_to_target)
+            self.mission_state = MissionState.SURFACING
+            self._set_mode(t, GlideMode.SPIRAL_UP)
+            assert self.table.spiral is not None
+            xi, r_p, m_b = self.table.spiral
+            self._setpoint = Setpoint(GlideMode.SPIRAL_UP, xi, r_p, m_b, psi_d, False, 0.0)
+            return self._setpoint
+        if self._turning:
+            err = wrap_angle(psi_d - psi)
+            rate = math.inf
+            if self._prev_psi is not None and t > self._prev_psi[0]:
+                rate = wrap_angle(psi - self._prev_psi[1]) / (t - self._prev_psi[0])
+            self._prev_psi = (t, psi)
+            if abs(err) < cfg.turn_tolerance and abs(rate) < cfg.turn_rate_tolerance:
+                self._turning = False
+                self._emit(t, "turn_complete", heading_error_deg=math.degrees(err),
+                           turn_rate_deg_s=math.degrees(rate))
+            else:
+                self._set_mode(t, GlideMode.TURN)
+                xi, r_p, m_b = self.table.down
+                self._setpoint = Setpoint(
+                    GlideMode.TURN, xi, r_p, m_b, psi_d, True, cfg.heading_gain
+                )
+                return self._setpoint
+        # boundary check (eq. 4.1 inside 4.7) with memory u0; TURN counts as a down leg
+        if z > cfg.d_max:
+            u = GlideMode.UP
+            if self._u0 != u:
+                self._emit(t, "boundary", which="d_max", depth_m=z)
+        elif z < cfg.d_min and self._u0 != GlideMode.DOWN:
+            u = GlideMode.DOWN
+            self._emit(t, "boundary", which="d_min", depth_m=z)
+        else:
+            u = self._u0
+        self._u0 = u
+        self._set_mode(t, u)
+        self._setpoint = self._straight(u, psi_d, True)
+        return self._setpoint
+
+
+class ScheduleGuidance(_GuidanceBase):
+    """Open-loop glide schedule (thesis §4.1.2, Figs. 4.5–4.7): set-point i from time t_i.
+
+    Used to reproduce the thesis' glide switches without a target. The mission is COMPLETE
+    after ``t_end`` (s).
+    """
+
+    def __init__(self, cfg: GuidanceConfig, steps: Sequence[tuple[float, Setpoint]],
+                 t_end: float) -> None:
+        if not steps or any(b[0] <= a[0] for a, b in itertools.pairwise(steps)):
+            raise GliderConfigError("a glide schedule needs increasing start times")
+        sp0 = steps[0][1]
+        super().__init__(cfg, GlideTable((sp0.xi_d, sp0.r_p_d, sp0.m_b_d),
+                                         (sp0.xi_d, sp0.r_p_d, sp0.m_b_d)))
+        self.steps = list(steps)
+        self.t_end = t_end
+        self._i = -1
+
+    def set_target(self, t: float, target_ned: tuple[float, float, float], state: Any) -> None:
+        """Start the schedule (the target is not used)."""
+        self.mission_state = MissionState.TRANSIT
+        self._i = -1
+
+    def update(self, t: float, state: Any) -> Setpoint:
+        """Set-point of the schedule at time t (s)."""
+        if self.mission_state != MissionState.TRANSIT:
+            return self.hold_setpoint()
+        if t >= self.t_end:
+            self.mission_state = MissionState.COMPLETE
+            self._emit(t, "schedule_end")
+            return self.hold_setpoint()
+        i = self._i
+        while i + 1 < len(self.steps) and self.steps[i + 1][0] <= t:
+            i += 1
+        if i != self._i:
+            self._i = i
+            sp = self.steps[i][1]
+            self._emit(t, "switch", xi_deg=math.degrees(sp.xi_d), r_p_d=sp.r_p_d,
+                       m_b_d=sp.m_b_d)
+            self._set_mode(t, sp.mode)
+            self._setpoint = sp
+        return self._setpoint  # type: ignore[return-value]
+
+
+def make_guidance(model: str, cfg: GuidanceConfig, table: GlideTable) -> Guidance2D | Guidance3D:
+    """The guidance for ``model`` ('planar' or '3d')."""
+    if model == "planar":
+        return Guidance2D(cfg, table)
+    if model == "3d":
+        return Guidance3D(cfg, table)
+    raise GliderConfigError(f"model must be '3d' or 'planar', got {model!r}")

@@ -1,0 +1,230 @@
+"""Scenario files (``config/scenarios/*.yaml``) → a typed :class:`Scenario`.
+
+A scenario file is a ROS 2 parameter file (docs/CONTRACT.md "Configuration files"). Its
+``scenario:`` section names the vehicle file (relative to ``config/``), the model (``3d`` or
+``planar``) and the time limit; ``initial:`` the initial condition (a straight-glide
+equilibrium or an explicit state); ``target:`` the target (NED, m) or ``schedule:`` a timed
+list of glide angles; it may override any key of the vehicle file (``vehicle``, ``control``,
+``guidance``, ``timing``). The vehicle file is read first, the scenario file second, exactly
+as the nodes get them (``--params-file vehicle --params-file scenario``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+from pathlib import Path
+
+from glider_ros.model.control import ControlConfig
+from glider_ros.model.guidance import GuidanceConfig
+from glider_ros.model.params import (
+    POSITIVE,
+    GliderConfigError,
+    Vehicle,
+    merge_parameter_files,
+    param,
+    read_parameter_file,
+    section_to_dataclass,
+    vehicle_from_parameters,
+)
+
+__all__ = [
+    "InitialConfig",
+    "Scenario",
+    "ScenarioInfo",
+    "ScheduleConfig",
+    "TargetConfig",
+    "TimingConfig",
+    "config_dir",
+    "list_scenarios",
+    "load_scenario",
+    "scenario_path",
+]
+
+
+@dataclasses.dataclass(frozen=True)
+class TimingConfig:
+    """The ``timing:`` section (docs/CONTRACT.md "Timing")."""
+
+    control_period: float = param("s", "control period = one simulator step", check=POSITIVE)
+    substeps: int = param("-", "RK4 substeps per control period")
+    guidance_period: float = param("s", "guidance period, a multiple of control_period",
+                                   check=POSITIVE)
+
+    def __post_init__(self) -> None:
+        if self.substeps < 1:
+            raise GliderConfigError(f"timing.substeps must be >= 1 (got {self.substeps})")
+        ratio = self.guidance_period / self.control_period
+        if ratio < 1.0 - 1e-9 or abs(ratio - round(ratio)) > 1e-9:
+            raise GliderConfigError(
+                f"timing.guidance_period ({self.guidance_period} s) must be an integer "
+                f"multiple of control_period ({self.control_period} s)"
+            )
+
+    @property
+    def guidance_every(self) -> int:
+        """Control periods per guidance period."""
+        return round(self.guidance_period / self.control_period)
+
+
+@dataclasses.dataclass(frozen=True)
+class ScenarioInfo:
+    """The ``scenario:`` section."""
+
+    name: str = param("-", "scenario name")
+    vehicle_file: str = param("-", "vehicle parameter file, relative to config/")
+    model: str = param("-", "'3d' or 'planar'")
+    time_limit: float = param("s", "simulated time limit", check=POSITIVE)
+    description: str = param("-", "one paragraph for people", default="")
+
+    def __post_init__(self) -> None:
+        if self.model not in ("3d", "planar"):
+            raise GliderConfigError(f"scenario.model must be '3d' or 'planar' (got "
+                                    f"{self.model!r})")
+
+
+@dataclasses.dataclass(frozen=True)
+class InitialConfig:
+    """The ``initial:`` section.
+
+    ``kind: glide`` starts on the straight-glide equilibrium at ``xi_deg`` with the
+    down-glide ballast (the thesis' start); ``kind: state`` starts from the explicit
+    velocities, attitude and movable-mass position given (ṙ_P, Ω as given, default 0).
+    The heading is the line of sight to the target plus ``yaw_offset_deg`` (3D).
+    ``m_b`` (kg) defaults to the down-glide ballast of the guidance.
+    """
+
+    kind: str = param("-", "'glide' or 'state'", default="glide")
+    position_ned: tuple[float, float, float] = param("m", "start position NED",
+                                                     default=(0.0, 0.0, 0.0))
+    yaw_offset_deg: float = param("deg", "heading minus line of sight to the target",
+                                  default=0.0)
+    xi_deg: float = param("deg", "glide path angle of the initial equilibrium", default=-45.0)
+    v_frd: tuple[float, float, float] = param("m/s", "body velocity (kind state)",
+                                              default=(0.3, 0.0, 0.0))
+    omega_frd: tuple[float, float, float] = param("rad/s", "body rates (kind state)",
+                                                  default=(0.0, 0.0, 0.0))
+    theta_deg: float = param("deg", "pitch (kind state)", default=0.0)
+    phi_deg: float = param("deg", "roll (kind state)", default=0.0)
+    r_p: tuple[float, float, float] = param("m", "movable-mass position (kind state)",
+                                            default=(0.0, 0.0, 0.04))
+    r_p_dot: tuple[float, float, float] = param("m/s", "movable-mass velocity (kind state)",
+                                                default=(0.0, 0.0, 0.0))
+    m_b: float | None = param("kg", "initial ballast (default: down-glide ballast)",
+                              default=None)
+
+    def __post_init__(self) -> None:
+        if self.kind not in ("glide", "state"):
+            raise GliderConfigError(f"initial.kind must be 'glide' or 'state' (got "
+                                    f"{self.kind!r})")
+
+
+@dataclasses.dataclass(frozen=True)
+class TargetConfig:
+    """The ``target:`` section: a point NED (m); in 3D on the surface (z = 0)."""
+
+    position_ned: tuple[float, float, float] = param("m", "target position NED")
+
+
+@dataclasses.dataclass(frozen=True)
+class ScheduleConfig:
+    """The ``schedule:`` section: glide angle ``xi_deg[i]`` from time ``t[i]`` (s)."""
+
+    t: tuple[float, ...] = param("s", "start times, increasing, t[0] = 0")
+    xi_deg: tuple[float, ...] = param("deg", "glide path angles")
+
+    def __post_init__(self) -> None:
+        if len(self.t) != len(self.xi_deg) or not self.t:
+            raise GliderConfigError("schedule.t and schedule.xi_deg need the same length >= 1")
+
+
+@dataclasses.dataclass(frozen=True)
+class Scenario:
+    """A loaded, validated scenario (all sections typed; SI units inside)."""
+
+    info: ScenarioInfo
+    vehicle: Vehicle
+    control: ControlConfig
+    guidance: GuidanceConfig
+    timing: TimingConfig
+    initial: InitialConfig
+    target: TargetConfig | None
+    schedule: ScheduleConfig | None
+    files: tuple[Path, Path]  # vehicle file, scenario file
+
+    @property
+    def name(self) -> str:
+        """Scenario name."""
+        return self.info.name
+
+
+def config_dir() -> Path:
+    """The ``config/`` directory: ``$GLIDER_CONFIG_DIR`` or the one of this source tree."""
+    env = os.environ.get("GLIDER_CONFIG_DIR")
+    if env:
+        return Path(env)
+    return Path(__file__).resolve().parents[2] / "config"
+
+
+def list_scenarios() -> list[str]:
+    """Names of the scenarios in ``config/scenarios/``."""
+    return sorted(p.stem for p in (config_dir() / "scenarios").glob("*.yaml"))
+
+
+def scenario_path(name_or_path: str | Path) -> Path:
+    """A scenario file from a path or a name in ``config/scenarios/``."""
+    p = Path(name_or_path)
+    if p.suffix in (".yaml", ".yml") and p.exists():
+        return p
+    q = config_dir() / "scenarios" / f"{name_or_path}.yaml"
+    if q.exists():
+        return q
+    raise GliderConfigError(
+        f"no scenario {str(name_or_path)!r}: not a file and not one of {list_scenarios()}"
+    )
+
+
+def load_scenario(name_or_path: str | Path) -> Scenario:
+    """Read a scenario (name or file), merge it over its vehicle file and validate.
+
+    Raises
+    ------
+    GliderConfigError
+        Any missing, unknown or invalid key (the message names the file and key).
+    """
+    spath = scenario_path(name_or_path)
+    own = read_parameter_file(spath)
+    info = section_to_dataclass(ScenarioInfo, own.get("scenario"), spath, "scenario")
+    vpath = Path(info.vehicle_file)
+    if not vpath.is_absolute():
+        vpath = spath.resolve().parent.parent / vpath
+    merged = merge_parameter_files(vpath, spath)
+    src = f"{vpath} + {spath}"
+    known = {"vehicle", "control", "guidance", "timing", "scenario", "initial", "target",
+             "schedule"}
+    unknown = sorted(set(merged) - known)
+    if unknown:
+        raise GliderConfigError(f"{src}: unknown section(s) {unknown} (known: {sorted(known)})")
+    target = schedule = None
+    if merged.get("target") is not None:
+        target = section_to_dataclass(TargetConfig, merged["target"], src, "target")
+    if merged.get("schedule") is not None:
+        schedule = section_to_dataclass(ScheduleConfig, merged["schedule"], src, "schedule")
+    if (target is None) == (schedule is None):
+        raise GliderConfigError(f"{src}: give exactly one of the sections 'target' and "
+                                "'schedule'")
+    sc = Scenario(
+        info=info,
+        vehicle=vehicle_from_parameters(merged, src),
+        control=section_to_dataclass(ControlConfig, merged.get("control"), src, "control"),
+        guidance=section_to_dataclass(GuidanceConfig, merged.get("guidance"), src, "guidance"),
+        timing=section_to_dataclass(TimingConfig, merged.get("timing"), src, "timing"),
+        initial=section_to_dataclass(InitialConfig, merged.get("initial", {}), src, "initial"),
+        target=target,
+        schedule=schedule,
+        files=(vpath, spath),
+    )
+    if sc.info.time_limit < sc.timing.control_period or not math.isfinite(sc.info.time_limit):
+        raise GliderConfigError(f"{src}: scenario.time_limit must exceed one control period")
+    return sc

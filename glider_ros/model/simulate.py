@@ -1,0 +1,303 @@
+"""Headless closed loop: model + controller + guidance at the rates the nodes use.
+
+One control period k (t_k = t0 + k·T, docs/CONTRACT.md "Timing") is, in this order:
+
+1. sample the state at t_k;
+2. if k is a multiple of ``timing.guidance_every``, the guidance computes a new set-point
+   from that state;
+3. the controller computes (u, u4) from the same state and the current set-point;
+4. the model is integrated over [t_k, t_k + T] with (u, u4) held (RK4 with
+   ``timing.substeps`` substeps, or ``solve_ivp`` DOP853 for accuracy checks).
+
+:class:`ClosedLoop` is that period as a reusable object (:meth:`ClosedLoop.step`); the ROS nodes
+run the same guidance and controller objects and the simulator node the same integration.
+:class:`Mission` adds the recording and the stop conditions, :func:`build_mission` builds one
+from a :class:`~glider_ros.model.scenario.Scenario`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.integrate import solve_ivp
+
+from glider_ros.model.control import Command, Controller, state3d_from_parts
+from glider_ros.model.dynamics import ivp_fun, momentum_from_rate
+from glider_ros.model.equilibria import (
+    Equilibrium,
+    opposite_ballast,
+    spiral_glide,
+    straight_glide,
+)
+from glider_ros.model.frames import quat_from_euler
+from glider_ros.model.guidance import (
+    GlideMode,
+    GlideTable,
+    Guidance2D,
+    Guidance3D,
+    GuidanceConfig,
+    GuidanceEvent,
+    MissionState,
+    ScheduleGuidance,
+    Setpoint,
+)
+from glider_ros.model.integrate import step3d, step_planar
+from glider_ros.model.metrics import mission_metrics
+from glider_ros.model.params import Vehicle
+from glider_ros.model.scenario import Scenario, TimingConfig
+
+__all__ = [
+    "ClosedLoop",
+    "GlideSet",
+    "Mission",
+    "MissionResult",
+    "build_glide_set",
+    "build_mission",
+    "initial_state",
+]
+
+IVP_RTOL = 1e-12  # solve_ivp tolerances of the accuracy mode
+IVP_ATOL = 1e-12
+
+
+@dataclass(frozen=True)
+class GlideSet:
+    """Equilibria of the course indices and their :class:`GlideTable` of set-points."""
+
+    down: Equilibrium
+    up: Equilibrium
+    spiral: Equilibrium | None
+    table: GlideTable
+
+
+def _entry(eq: Equilibrium) -> tuple[float, tuple[float, float, float], float]:
+    return (eq.xi, eq.r_p, eq.m_b)
+
+
+def build_glide_set(veh: Vehicle, cfg: GuidanceConfig, model: str) -> GlideSet:
+    """Equilibria the guidance steers to (thesis §4.1.2, §4.2.2).
+
+    Down glides: ξ_down at speed V_d (fixes m_bd); up glides: ξ_up with m_bu of the same
+    |m_0| (``opposite_ballast``); 3D final spiral: ξ_up, roll ``spiral_roll_deg``, ballast m_bu.
+    r_P3 = ``guidance.r_p3`` throughout.
+    """
+    down = straight_glide(veh, cfg.xi_down, V=cfg.V_d, r_p3=cfg.r_p3)
+    m_bu = opposite_ballast(veh, down.m_b)
+    up = straight_glide(veh, cfg.xi_up, m_b=m_bu, r_p3=cfg.r_p3)
+    spiral = None
+    if model == "3d":
+        spiral = spiral_glide(veh, cfg.xi_up, phi=cfg.spiral_roll, m_b=m_bu, r_p3=cfg.r_p3)
+    table = GlideTable(_entry(down), _entry(up), None if spiral is None else _entry(spiral))
+    return GlideSet(down, up, spiral, table)
+
+
+def initial_state(sc: Scenario, glides: GlideSet) -> tuple[float, ...]:
+    """Initial state (X3 or X2) of a scenario (``initial:`` section, see ``InitialConfig``)."""
+    ini = sc.initial
+    veh = sc.vehicle
+    m_b = glides.down.m_b if ini.m_b is None else ini.m_b
+    pos = ini.position_ned
+    psi = 0.0
+    if sc.target is not None:
+        tgt = sc.target.position_ned
+        psi = math.atan2(tgt[1] - pos[1], tgt[0] - pos[0])
+    psi += math.radians(ini.yaw_offset_deg)
+    if ini.kind == "glide":
+        eq = straight_glide(veh, math.radians(ini.xi_deg), m_b=m_b, r_p3=sc.guidance.r_p3)
+        if sc.info.model == "planar":
+            return eq.state_planar(pos[0], pos[2])
+        return eq.state3d(pos, psi)
+    theta, phi = math.radians(ini.theta_deg), math.radians(ini.phi_deg)
+    if sc.info.model == "planar":
+        v1, _, v3 = ini.v_frd
+        p = momentum_from_rate(ini.v_frd, ini.omega_frd, ini.r_p, ini.r_p_dot, veh.m_bar)
+        return (pos[0], pos[2], theta, ini.omega_frd[1], v1, v3, ini.r_p[0], ini.r_p[2],
+                p[0], p[2], m_b)  # fmt: skip
+    q = quat_from_euler(psi, theta, phi)
+    return state3d_from_parts(pos, q, ini.omega_frd, ini.v_frd, ini.r_p, ini.r_p_dot, m_b, veh)
+
+
+class ClosedLoop:
+    """One control period at a time (module docstring), shared by headless runs and nodes.
+
+    Parameters
+    ----------
+    veh : Vehicle
+    model : {'3d', 'planar'}
+    controller : Controller
+    guidance : Guidance2D, Guidance3D or ScheduleGuidance
+    timing : TimingConfig
+    x0 : sequence of float
+        Initial state X3 or X2.
+    t0 : float
+        Initial time (s).
+    integrator : {'rk4', 'dop853'}
+        Fixed-step RK4 (the simulator's) or ``solve_ivp`` DOP853 at rtol = atol = 1e-12 over
+        each held segment (accuracy reference).
+    """
+
+    def __init__(self, veh: Vehicle, model: str, controller: Controller,
+                 guidance: Guidance2D | Guidance3D | ScheduleGuidance, timing: TimingConfig,
+                 x0: Sequence[float], t0: float = 0.0, integrator: str = "rk4") -> None:
+        if integrator not in ("rk4", "dop853"):
+            raise ValueError(f"integrator must be 'rk4' or 'dop853', got {integrator!r}")
+        self.veh = veh
+        self.model = model
+        self.controller = controller
+        self.guidance = guidance
+        self.timing = timing
+        self.integrator = integrator
+        self.x: tuple[float, ...] = tuple(float(c) for c in x0)
+        self.t0 = t0
+        self.k = 0
+        self.setpoint: Setpoint = guidance.hold_setpoint()
+        self.command: Command | None = None
+
+    @property
+    def t(self) -> float:
+        """Time of the current sample (s)."""
+        return self.t0 + self.k * self.timing.control_period
+
+    def step(self) -> Command:
+        """Run one control period (steps 1–4 of the module docstring); returns the command
+        that was held over it."""
+        x, t = self.x, self.t
+        if self.k % self.timing.guidance_every == 0:
+            self.setpoint = self.guidance.update(t, x)
+        cmd = self.controller.command(x, self.setpoint)
+        self.command = cmd
+        self.x = self.integrate(x, cmd)
+        self.k += 1
+        return cmd
+
+    def integrate(self, x: tuple[float, ...], cmd: Command) -> tuple[float, ...]:
+        """The state one control period after ``x`` with ``cmd`` held."""
+        h, n = self.timing.control_period, self.timing.substeps
+        if self.integrator == "dop853":
+            sol = solve_ivp(ivp_fun(self.veh, cmd.u, cmd.u4, planar=self.model == "planar"),
+                            (0.0, h), np.asarray(x), method="DOP853", rtol=IVP_RTOL,
+                            atol=IVP_ATOL)
+            if not sol.success:
+                raise RuntimeError(f"solve_ivp failed at t = {self.t}: {sol.message}")
+            return tuple(sol.y[:, -1].tolist())
+        if self.model == "planar":
+            return step_planar(x, cmd.u[0], cmd.u[2], cmd.u4, h, n, self.veh)
+        return step3d(x, cmd.u, cmd.u4, h, n, self.veh)
+
+
+@dataclass
+class MissionResult:
+    """Time series (one row per control period, the sampled state and the command held
+    after it) and events of a mission; ``metrics`` from :mod:`glider_ros.model.metrics`."""
+
+    name: str
+    model: str
+    t: NDArray[np.float64]
+    x: NDArray[np.float64]
+    u: NDArray[np.float64]
+    u4: NDArray[np.float64]
+    r_p_d: NDArray[np.float64]
+    omega: NDArray[np.float64]
+    mode: NDArray[np.int64]
+    psi_d: NDArray[np.float64]
+    events: list[GuidanceEvent]
+    target_ned: tuple[float, float, float] | None
+    complete: bool
+    metrics: dict[str, Any] = field(default_factory=dict)
+
+
+class Mission:
+    """A :class:`ClosedLoop` run to completion with recording.
+
+    The run ends when the guidance reports COMPLETE (after one last sample) or at
+    ``time_limit`` (s).
+    """
+
+    def __init__(self, name: str, loop: ClosedLoop, time_limit: float,
+                 target_ned: tuple[float, float, float] | None,
+                 guidance_cfg: GuidanceConfig) -> None:
+        self.name = name
+        self.loop = loop
+        self.time_limit = time_limit
+        self.target_ned = target_ned
+        self.guidance_cfg = guidance_cfg
+        self._rows: list[tuple[float, tuple[float, ...], Command, int, float]] = []
+
+    def start(self) -> None:
+        """Hand the target (or schedule) to the guidance from the initial state."""
+        tgt = self.target_ned if self.target_ned is not None else (0.0, 0.0, 0.0)
+        self.loop.guidance.set_target(self.loop.t, tgt, self.loop.x)
+
+    def run(self) -> MissionResult:
+        """Start, step until COMPLETE or the time limit, and return the result."""
+        self.start()
+        loop = self.loop
+        rows = self._rows
+        guidance = loop.guidance
+        n_max = math.floor(self.time_limit / loop.timing.control_period + 1e-9)
+        complete = False
+        for _ in range(n_max):
+            t, x = loop.t, loop.x
+            cmd = loop.step()
+            sp = loop.setpoint
+            rows.append((t, x, cmd, sp.mode, sp.psi_d))
+            if guidance.mission_state == MissionState.COMPLETE:
+                complete = True
+                break
+        res = self._result(complete)
+        res.metrics = mission_metrics(res, self.guidance_cfg)
+        return res
+
+    def _result(self, complete: bool) -> MissionResult:
+        rows = self._rows
+        return MissionResult(
+            name=self.name,
+            model=self.loop.model,
+            t=np.array([r[0] for r in rows]),
+            x=np.array([r[1] for r in rows]),
+            u=np.array([r[2].u for r in rows]),
+            u4=np.array([r[2].u4 for r in rows]),
+            r_p_d=np.array([r[2].r_p_d for r in rows]),
+            omega=np.array([r[2].omega for r in rows]),
+            mode=np.array([int(r[3]) for r in rows], dtype=np.int64),
+            psi_d=np.array([r[4] for r in rows]),
+            events=list(self.loop.guidance.events),
+            target_ned=self.target_ned,
+            complete=complete,
+        )
+
+
+def _schedule_guidance(sc: Scenario, glides: GlideSet) -> ScheduleGuidance:
+    assert sc.schedule is not None
+    steps = []
+    for t, xi_deg in zip(sc.schedule.t, sc.schedule.xi_deg, strict=True):
+        xi = math.radians(xi_deg)
+        m_b = glides.down.m_b if xi < 0.0 else glides.up.m_b
+        eq = straight_glide(sc.vehicle, xi, m_b=m_b, r_p3=sc.guidance.r_p3)
+        mode = GlideMode.DOWN if xi < 0.0 else GlideMode.UP
+        steps.append((t, Setpoint(mode, eq.xi, eq.r_p, eq.m_b)))
+    return ScheduleGuidance(sc.guidance, steps, sc.info.time_limit)
+
+
+def build_mission(sc: Scenario, integrator: str = "rk4",
+                  timing: TimingConfig | None = None) -> Mission:
+    """The :class:`Mission` of a scenario (optionally with another integrator or timing)."""
+    glides = build_glide_set(sc.vehicle, sc.guidance, sc.info.model)
+    guidance: Guidance2D | Guidance3D | ScheduleGuidance
+    if sc.schedule is not None:
+        guidance = _schedule_guidance(sc, glides)
+    elif sc.info.model == "planar":
+        guidance = Guidance2D(sc.guidance, glides.table)
+    else:
+        guidance = Guidance3D(sc.guidance, glides.table)
+    ctrl = Controller(sc.vehicle, sc.control, sc.info.model)
+    x0 = initial_state(sc, glides)
+    loop = ClosedLoop(sc.vehicle, sc.info.model, ctrl, guidance, timing or sc.timing, x0,
+                      integrator=integrator)
+    target = None if sc.target is None else sc.target.position_ned
+    return Mission(sc.name, loop, sc.info.time_limit, target, sc.guidance)
