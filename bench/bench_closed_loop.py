@@ -17,23 +17,25 @@ import time
 import numpy as np
 
 from glider_ros.model.control import closed_loop_eigenvalues
-from glider_ros.model.guidance import GlideMode, Setpoint
+from glider_ros.model.guidance import GlideMode
 from glider_ros.model.scenario import list_scenarios, load_scenario
-from glider_ros.model.simulate import build_glide_set, build_mission
+from glider_ros.model.simulate import build_glide_set, build_mission, equilibrium_setpoints
 
 TARGET_RTF_3D = 1000.0
+LABELS = {GlideMode.DOWN: "down", GlideMode.UP: "up", GlideMode.SPIRAL_UP: "spiral"}
 
 
 def real_time_factors() -> None:
-    print("real-time factor (simulated s per wall s; RK4 at the configured timing):")
-    print(f"  {'scenario':<20} {'sim s':>8} {'wall s':>8} {'RTF':>8}  {'periods/s':>10}  "
-          "key figures")
+    print("real-time factor (simulated s per wall s, and per CPU s of this process, which "
+          "neighbours' load\n  does not inflate; RK4 at the configured timing):")
+    print(f"  {'scenario':<20} {'sim s':>8} {'wall s':>8} {'RTF':>8} {'RTF cpu':>8}  "
+          f"{'periods/s':>10}  key figures")
     for name in list_scenarios():
         sc = load_scenario(name)
         mission = build_mission(sc)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         res = mission.run()
-        wall = time.perf_counter() - t0
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         m = res.metrics
         sim = m["sim_time_s"]
         figs = []
@@ -47,7 +49,7 @@ def real_time_factors() -> None:
         flag = ""
         if name == "aligned_3d":
             flag = "  OK" if sim / wall >= TARGET_RTF_3D else f"  BELOW {TARGET_RTF_3D:.0f}x"
-        print(f"  {name:<20} {sim:8.0f} {wall:8.2f} {sim / wall:8.0f}  "
+        print(f"  {name:<20} {sim:8.0f} {wall:8.2f} {sim / wall:8.0f} {sim / cpu:8.0f}  "
               f"{len(res.t) / wall:10.0f}  {' '.join(figs)}{flag}")
 
 
@@ -57,13 +59,9 @@ def eigenvalues() -> None:
         sc = load_scenario(name)
         gs = build_glide_set(sc.vehicle, sc.guidance, sc.info.model)
         period = sc.timing.control_period
-        for label, eq, mode in (("down", gs.down, GlideMode.DOWN), ("up", gs.up, GlideMode.UP),
-                                ("spiral", gs.spiral, GlideMode.SPIRAL_UP)):
-            if eq is None:
-                continue
-            hold = sc.info.model == "3d" and mode != GlideMode.SPIRAL_UP
-            sp = Setpoint(mode, eq.xi, eq.r_p, eq.m_b, 0.0, hold,
-                          sc.guidance.heading_gain if hold else 0.0)
+        for mode, eq, sp in equilibrium_setpoints(gs, sc.info.model, sc.guidance.heading_gain):
+            label = LABELS[mode]
+            hold = sp.hold_heading
             x = eq.state_planar() if sc.info.model == "planar" else eq.state3d()
             cont, disc = closed_loop_eigenvalues(sc.vehicle, sc.control, sc.info.model, x, sp,
                                                  period, sc.timing.substeps)
@@ -87,11 +85,7 @@ def period_margin() -> None:
     gs = build_glide_set(sc.vehicle, sc.guidance, "3d")
     for period in (0.05, 0.1, 0.15, 0.2, 0.3):
         worst = []
-        for eq, mode in ((gs.down, GlideMode.DOWN), (gs.up, GlideMode.UP),
-                         (gs.spiral, GlideMode.SPIRAL_UP)):
-            hold = mode != GlideMode.SPIRAL_UP
-            sp = Setpoint(mode, eq.xi, eq.r_p, eq.m_b, 0.0, hold,
-                          sc.guidance.heading_gain if hold else 0.0)
+        for mode, eq, sp in equilibrium_setpoints(gs, "3d", sc.guidance.heading_gain):
             _, disc = closed_loop_eigenvalues(sc.vehicle, sc.control, "3d", eq.state3d(), sp,
                                               period, 4)
             worst.append(f"{mode.name} {np.abs(disc).max():.6f}")

@@ -6,10 +6,10 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
+from model_fixtures import ROGUE, SLOCUM
 from numpy.testing import assert_allclose
 
 from glider_ros.model.control import (
@@ -30,13 +30,12 @@ from glider_ros.model.dynamics import (
 )
 from glider_ros.model.frames import quat_from_euler
 from glider_ros.model.guidance import GlideMode, Setpoint
-from glider_ros.model.params import GliderConfigError, load_vehicle, section_to_dataclass
+from glider_ros.model.params import GliderConfigError, section_to_dataclass
 from glider_ros.model.scenario import load_scenario
-from glider_ros.model.simulate import build_glide_set, build_mission
+from glider_ros.model.simulate import build_glide_set, build_mission, equilibrium_setpoints
 
-CONFIG = Path(__file__).resolve().parent.parent / "config"
-VEH3 = load_vehicle(CONFIG / "slocum_3d.yaml")
-VEH2 = load_vehicle(CONFIG / "rogue_2d.yaml")
+VEH3 = SLOCUM
+VEH2 = ROGUE
 
 
 def _random_state3d(rng: np.random.Generator) -> tuple[float, ...]:
@@ -202,17 +201,9 @@ def test_state_from_parts_round_trip() -> None:
 def _guidance_equilibria(name: str):
     sc = load_scenario(name)
     gs = build_glide_set(sc.vehicle, sc.guidance, sc.info.model)
-    out = []
-    for eq, mode in ((gs.down, GlideMode.DOWN), (gs.up, GlideMode.UP),
-                     (gs.spiral, GlideMode.SPIRAL_UP)):
-        if eq is None:
-            continue
-        hold = sc.info.model == "3d" and mode != GlideMode.SPIRAL_UP
-        sp = Setpoint(mode, eq.xi, eq.r_p, eq.m_b, 0.0, hold,
-                      sc.guidance.heading_gain if hold else 0.0)
-        x = eq.state_planar() if sc.info.model == "planar" else eq.state3d()
-        out.append((sc, mode.name, x, sp))
-    return out
+    return [(sc, mode.name, eq.state_planar() if sc.info.model == "planar" else eq.state3d(), sp)
+            for mode, eq, sp in equilibrium_setpoints(gs, sc.info.model,
+                                                      sc.guidance.heading_gain)]
 
 
 @pytest.mark.parametrize(

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
+from model_fixtures import ROGUE as ROGUE_2D
+from model_fixtures import SLOCUM
 from numpy.testing import assert_allclose
 
 from glider_ros.model import frames
@@ -24,12 +25,10 @@ from glider_ros.model.dynamics import (
     rhs_planar,
     state3d_from_planar,
 )
-from glider_ros.model.params import Vehicle, load_vehicle
+from glider_ros.model.params import Vehicle
 
-CONFIG = Path(__file__).resolve().parent.parent / 'config'
-SLOCUM = load_vehicle(CONFIG / 'slocum_3d.yaml')
 # ROGUE has no lateral coefficients; any positive values must leave the plane untouched.
-ROGUE = dataclasses.replace(load_vehicle(CONFIG / 'rogue_2d.yaml'), K_beta=7.0, K_MY=3.0,
+ROGUE = dataclasses.replace(ROGUE_2D, K_beta=7.0, K_MY=3.0,
                             K_MR=2.0, K_q1=1.5, K_q3=2.5, K_q2=4.0)
 LATERAL = (1, 4, 6, 7, 9, 11, 14, 17)  # ẏ, q̇1, q̇3, Ω̇1, Ω̇3, v̇2, ṙ_P2, Ṗ_P2
 

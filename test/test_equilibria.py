@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
+from model_fixtures import ROGUE, SLOCUM
 from numpy.testing import assert_allclose
 
 from glider_ros.model.dynamics import rhs3d, rhs_planar
@@ -18,11 +18,8 @@ from glider_ros.model.equilibria import (
     steady_residual,
     straight_glide,
 )
-from glider_ros.model.params import GliderConfigError, load_vehicle
+from glider_ros.model.params import GliderConfigError
 
-CONFIG = Path(__file__).resolve().parent.parent / 'config'
-ROGUE = load_vehicle(CONFIG / 'rogue_2d.yaml')
-SLOCUM = load_vehicle(CONFIG / 'slocum_3d.yaml')
 rad, deg = math.radians, math.degrees
 
 

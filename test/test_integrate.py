@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import itertools
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
+from model_fixtures import ROGUE, SLOCUM
 from numpy.testing import assert_allclose
 from scipy.integrate import solve_ivp
 
@@ -15,11 +15,7 @@ from glider_ros.model.dynamics import ivp_fun, momentum_from_rate, state3d_from_
 from glider_ros.model.equilibria import straight_glide
 from glider_ros.model.frames import quat_from_euler
 from glider_ros.model.integrate import from_array, step3d, step_planar, to_array
-from glider_ros.model.params import load_vehicle
 
-CONFIG = Path(__file__).resolve().parent.parent / 'config'
-ROGUE = load_vehicle(CONFIG / 'rogue_2d.yaml')
-SLOCUM = load_vehicle(CONFIG / 'slocum_3d.yaml')
 T_END = 5.0
 
 

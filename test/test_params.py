@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from model_fixtures import ROGUE_FILE, SLOCUM_FILE
 from numpy.testing import assert_allclose
 
 from glider_ros.model.params import (
@@ -20,9 +21,8 @@ from glider_ros.model.params import (
     section_to_dataclass,
 )
 
-CONFIG = Path(__file__).resolve().parent.parent / 'config'
-ROGUE = CONFIG / 'rogue_2d.yaml'
-SLOCUM = CONFIG / 'slocum_3d.yaml'
+ROGUE = ROGUE_FILE
+SLOCUM = SLOCUM_FILE
 
 
 def test_rogue_set_matches_parameters_md() -> None:

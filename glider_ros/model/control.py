@@ -32,7 +32,13 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from glider_ros.model.dynamics import momentum_from_rate, rhs3d, rhs_planar
+from glider_ros.model.dynamics import (
+    mass_accel_gain3d,
+    mass_accel_gain_planar,
+    momentum_from_rate,
+    rhs3d,
+    rhs_planar,
+)
 from glider_ros.model.frames import euler_from_quat, euler_rates, quat_from_euler, wrap_angle
 from glider_ros.model.guidance import Setpoint
 from glider_ros.model.integrate import step3d, step_planar
@@ -167,13 +173,7 @@ def closed_form_fz3d(
         -dv2 - (w3 * d1 - w1 * d3) - (dw3 * r1 - dw1 * r3),
         -dv3 - (w1 * d2 - w2 * d1) - (dw1 * r2 - dw2 * r1),
     )
-    ib, i1, i2, i3 = 1.0 / mbar, 1.0 / J1, 1.0 / J2, 1.0 / J3
-    F = (
-        (ib + 1.0 / m1 + r3 * r3 * i2 + r2 * r2 * i3, -r1 * r2 * i3, -r1 * r3 * i2),
-        (-r1 * r2 * i3, ib + 1.0 / m2 + r3 * r3 * i1 + r1 * r1 * i3, -r2 * r3 * i1),
-        (-r1 * r3 * i2, -r2 * r3 * i1, ib + 1.0 / m3 + r2 * r2 * i1 + r1 * r1 * i2),
-    )
-    return Z, F
+    return Z, mass_accel_gain3d(r1, r2, r3, veh)
 
 
 def closed_form_fz_planar(
@@ -210,10 +210,7 @@ def closed_form_fz_planar(
     rd1 = p1 / mbar - v1 - r3 * w2  # eq. 2.38
     rd3 = p3 / mbar - v3 + r1 * w2  # eq. 2.39
     Z = (-X1 / m1 - rd3 * w2 - r3 * Y / J2, -X3 / m3 + rd1 * w2 + r1 * Y / J2)
-    ib, i2 = 1.0 / mbar, 1.0 / J2
-    off = -r1 * r3 * i2
-    F = ((ib + 1.0 / m1 + r3 * r3 * i2, off), (off, ib + 1.0 / m3 + r1 * r1 * i2))
-    return Z, F
+    return Z, mass_accel_gain_planar(r1, r3, veh)
 
 
 def _solve3(F: Sequence[Sequence[float]], b: Sequence[float]) -> tuple[float, float, float]:
@@ -263,7 +260,8 @@ class Controller:
         self.model = model
 
     def _targets(self, sp: Setpoint, psi: float) -> tuple[float, float, float, float]:
-        """Effective (r_P1d, r_P2d, r_P3d, m_bd) after heading law and limits."""
+        """Effective (r_P1d, r_P2d, r_P3d, m_bd) (m, kg) after the heading law (eq. 4.8) and
+        the actuator limits; ``psi`` is the current yaw (rad)."""
         cfg = self.cfg
         r1d, r2d, r3d = sp.r_p_d
         m_bd = sp.m_b_d
@@ -278,6 +276,7 @@ class Controller:
         return r1d, r2d, r3d, m_bd
 
     def _u4(self, m_b: float, m_bd: float) -> float:
+        """Ballast rate u4 = ω4 (kg/s) from the P law on m_b (kg), pump-rate limited."""
         cfg = self.cfg
         u4 = -cfg.K_pm * (m_b - m_bd)  # eq. 3.33
         if cfg.limit_actuators:
@@ -386,7 +385,8 @@ def closed_loop_eigenvalues(
     drops out, ψ_d is held fixed). Returns the eigenvalues of the continuous loop
     (u = F⁻¹(−Z + ω) applied continuously; rad/s) and of the sampled-data loop with the
     command held over ``period`` s and RK4 with ``substeps`` (the discrete map's
-    multipliers, stable inside the unit circle). Jacobians by central differences.
+    multipliers, stable inside the unit circle). Jacobians by central differences with the
+    relative step ``eps``.
     """
     ctrl = Controller(veh, cfg, model)
     if model == "planar":

@@ -68,6 +68,8 @@ __all__ = [
     "ivp_fun",
     "mass_accel_affine3d",
     "mass_accel_affine_planar",
+    "mass_accel_gain3d",
+    "mass_accel_gain_planar",
     "momentum_from_rate",
     "planar_from_state3d",
     "r_p_dot3d",
@@ -88,7 +90,7 @@ STATE_PLANAR_NAMES = (
 N_STATE_3D = len(STATE_3D_NAMES)
 N_STATE_PLANAR = len(STATE_PLANAR_NAMES)
 
-State = tuple[float, ...]
+State = tuple[float, ...]  # a state X3 or X2, or its derivative, as plain floats
 
 
 def rhs3d(
@@ -306,15 +308,7 @@ def mass_accel_affine3d(
         -dv2 - (dw3 * r1 - dw1 * r3) - (w3 * rd1 - w1 * rd3),
         -dv3 - (dw1 * r2 - dw2 * r1) - (w1 * rd2 - w2 * rd1),
     )
-    ib = 1.0 / veh.m_bar
-    i1, i2, i3 = 1.0 / veh.J1, 1.0 / veh.J2, 1.0 / veh.J3
-    # -r̂ J⁻¹ r̂ = r̂ᵀ J⁻¹ r̂
-    F = (
-        (ib + 1.0 / veh.m1 + r3 * r3 * i2 + r2 * r2 * i3, -r1 * r2 * i3, -r1 * r3 * i2),
-        (-r1 * r2 * i3, ib + 1.0 / veh.m2 + r3 * r3 * i1 + r1 * r1 * i3, -r2 * r3 * i1),
-        (-r1 * r3 * i2, -r2 * r3 * i1, ib + 1.0 / veh.m3 + r2 * r2 * i1 + r1 * r1 * i2),
-    )
-    return Z, F
+    return Z, mass_accel_gain3d(r1, r2, r3, veh)
 
 
 def mass_accel_affine_planar(
@@ -331,10 +325,34 @@ def mass_accel_affine_planar(
     w2, r1, r3 = x[3], x[6], x[7]
     dw2, dv1, dv3, rd1, rd3 = d[3], d[4], d[5], d[6], d[7]
     Z = (-dv1 - dw2 * r3 - w2 * rd3, -dv3 + dw2 * r1 + w2 * rd1)  # eqs. 3.24, 3.25
-    ib, i2 = 1.0 / veh.m_bar, 1.0 / veh.J2
+    return Z, mass_accel_gain_planar(r1, r3, veh)
+
+
+def mass_accel_gain3d(
+    r1: float, r2: float, r3: float, veh: Vehicle
+) -> tuple[tuple[float, float, float], ...]:
+    """F = I/m̄ + M⁻¹ − r̂_P J⁻¹ r̂_P (1/kg, 3×3 nested tuple, symmetric), thesis eq. 3.22.
+
+    r1, r2, r3 is the movable-mass position r_P (m, body). −r̂ J⁻¹ r̂ = r̂ᵀ J⁻¹ r̂.
+    """
+    d1, d2, d3, i1, i2, i3 = veh.accel_gain_consts
+    return (
+        (d1 + r3 * r3 * i2 + r2 * r2 * i3, -r1 * r2 * i3, -r1 * r3 * i2),
+        (-r1 * r2 * i3, d2 + r3 * r3 * i1 + r1 * r1 * i3, -r2 * r3 * i1),
+        (-r1 * r3 * i2, -r2 * r3 * i1, d3 + r2 * r2 * i1 + r1 * r1 * i2),
+    )
+
+
+def mass_accel_gain_planar(
+    r1: float, r3: float, veh: Vehicle
+) -> tuple[tuple[float, float], tuple[float, float]]:
+    """F of (r̈_P1, r̈_P3) = Z + F (u1, u3) (1/kg, 2×2 nested tuple), thesis eq. 3.29.
+
+    r1, r3 is the movable-mass position (m, body); the e1–e3 block of :func:`mass_accel_gain3d`.
+    """
+    d1, _, d3, _, i2, _ = veh.accel_gain_consts
     off = -r1 * r3 * i2
-    F = ((ib + 1.0 / veh.m1 + r3 * r3 * i2, off), (off, ib + 1.0 / veh.m3 + r1 * r1 * i2))
-    return Z, F
+    return ((d1 + r3 * r3 * i2, off), (off, d3 + r1 * r1 * i2))
 
 
 class Hydro(NamedTuple):

@@ -16,10 +16,12 @@ sampled-data loop is stable at the 0.1 s period with or without the heading hold
 is not, on upward glides (``bench/bench_closed_loop.py`` prints the margin).
 
 Values the thesis lost, chosen here (config/slocum_3d.yaml): K = 0.02 m/rad with
-|r_P2d| ≤ 0.02 m (a 180° turn in ~515 s, roll ≤ ~25° in the turn; K = 0.04 overshoots to
-rolls beyond 90°); final-spiral roll 25° (helix radius 24 m: the surfacing point lies within
-r + 2R of the target; larger rolls leave the small-angle hydrodynamics, NOTES item 6); the
-ballast speed V_d = 0.3 m/s at ξ = −30° in 3D as in 2D (m_bd = 1.0373 kg, m_bu = 0.9627 kg).
+|r_P2d| ≤ 0.02 m (``nonaligned_3d``: a 180° turn in ~515 s, roll at most ~34° while r_P2d is
+saturated early in the turn, below 6° on the legs after it; with K = 0.04 the turn takes
+~420 s but the held heading oscillates on the later legs with rolls up to ~80°); final-spiral
+roll 25° (helix radius 24 m: the surfacing point lies within r + 2R of the target; larger
+rolls leave the small-angle hydrodynamics, NOTES item 6); the ballast speed V_d = 0.3 m/s at
+ξ = −30° in 3D as in 2D (m_bd = 1.0373 kg, m_bu = 0.9627 kg).
 
 "Target reached" in 2D (the thesis leaves it open): the range to the target stops decreasing
 while it is below ``reach_radius`` (the closest approach of that pass), or — if the glider
@@ -119,6 +121,11 @@ class GlideTable:
     spiral: tuple[float, tuple[float, float, float], float] | None = None
 
 
+def _radians(field_deg: str, doc: str) -> property:
+    """Read-only property giving the degree field ``field_deg`` in radians."""
+    return property(lambda self: math.radians(getattr(self, field_deg)), doc=doc)
+
+
 @dataclass(frozen=True)
 class GuidanceConfig:
     """The ``guidance:`` section of a parameter file (SI units; angles in degrees with a
@@ -159,40 +166,16 @@ class GuidanceConfig:
         if not self.theta_v2_deg < self.theta_v1_deg:
             raise GliderConfigError("need theta_v2_deg < theta_v1_deg")
 
-    @property
-    def xi_up(self) -> float:
-        """Upward glide path angle, rad."""
-        return math.radians(self.xi_up_deg)
-
-    @property
-    def xi_down(self) -> float:
-        """Downward glide path angle, rad."""
-        return math.radians(self.xi_down_deg)
-
-    @property
-    def theta_v1(self) -> float:
-        """Sector-of-sight upper ray, rad."""
-        return math.radians(self.theta_v1_deg)
-
-    @property
-    def theta_v2(self) -> float:
-        """Sector-of-sight lower ray, rad."""
-        return math.radians(self.theta_v2_deg)
-
-    @property
-    def spiral_roll(self) -> float:
-        """Final-spiral roll, rad."""
-        return math.radians(self.spiral_roll_deg)
-
-    @property
-    def turn_tolerance(self) -> float:
-        """Heading error below which the turn is complete, rad."""
-        return math.radians(self.turn_tolerance_deg)
-
-    @property
-    def turn_rate_tolerance(self) -> float:
-        """Turn rate below which the turn is complete, rad/s."""
-        return math.radians(self.turn_rate_tolerance_deg_s)
+    # the same angles in rad, for the code
+    xi_up = _radians("xi_up_deg", "Upward glide path angle, rad.")
+    xi_down = _radians("xi_down_deg", "Downward glide path angle, rad.")
+    theta_v1 = _radians("theta_v1_deg", "Sector-of-sight upper ray, rad.")
+    theta_v2 = _radians("theta_v2_deg", "Sector-of-sight lower ray, rad.")
+    spiral_roll = _radians("spiral_roll_deg", "Final-spiral roll, rad.")
+    turn_tolerance = _radians("turn_tolerance_deg", "Heading error below which the turn is "
+                              "complete, rad.")
+    turn_rate_tolerance = _radians("turn_rate_tolerance_deg_s", "Turn rate below which the "
+                                   "turn is complete, rad/s.")
 
 
 @dataclass(frozen=True)
@@ -233,6 +216,11 @@ class _GuidanceBase:
         )
         return Setpoint(mode, xi, r_p, m_b, psi_d, hold, self.cfg.heading_gain if hold else 0.0)
 
+    def _in_mission(self) -> bool:
+        """A target is set and the mission is in TRANSIT or SURFACING."""
+        return self.target_ned is not None and self.mission_state in (
+            MissionState.TRANSIT, MissionState.SURFACING)
+
     def hold_setpoint(self) -> Setpoint:
         """Set-point while IDLE or COMPLETE: keep the last equilibrium (the down glide before
         any mission), heading law off."""
@@ -266,10 +254,7 @@ class Guidance2D(_GuidanceBase):
 
     def update(self, t: float, state: Any) -> Setpoint:
         """One guidance step at time t (s) from the planar state; returns the set-point."""
-        if self.target_ned is None or self.mission_state in (
-            MissionState.IDLE,
-            MissionState.COMPLETE,
-        ):
+        if not self._in_mission():
             return self.hold_setpoint()
         cfg = self.cfg
         x, z = float(state[0]), float(state[1])
@@ -365,10 +350,7 @@ class Guidance3D(_GuidanceBase):
 
     def update(self, t: float, state: Any) -> Setpoint:
         """One guidance step at time t (s) from the 3D state; returns the set-point."""
-        if self.target_ned is None or self.mission_state in (
-            MissionState.IDLE,
-            MissionState.COMPLETE,
-        ):
+        if not self._in_mission():
             return self.hold_setpoint()
         cfg = self.cfg
         x, y, z = float(state[0]), float(state[1]), float(state[2])

@@ -13,12 +13,10 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from glider_ros.model.dynamics import N_STATE_3D, N_STATE_PLANAR, rhs3d, rhs_planar
+from glider_ros.model.dynamics import N_STATE_3D, N_STATE_PLANAR, State, rhs3d, rhs_planar
 from glider_ros.model.params import Vehicle
 
 __all__ = ["from_array", "step3d", "step_planar", "to_array"]
-
-State = tuple[float, ...]
 
 
 def step3d(

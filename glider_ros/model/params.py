@@ -151,6 +151,14 @@ class Vehicle:
             self.K_M0, self.K_M, self.K_MY, self.K_MR, self.K_q1, self.K_q2, self.K_q3,
         )  # fmt: skip
 
+    @cached_property
+    def accel_gain_consts(self) -> tuple[float, ...]:
+        """(1/m̄ + 1/m1, 1/m̄ + 1/m2, 1/m̄ + 1/m3, 1/J1, 1/J2, 1/J3) in 1/kg and 1/(kg m²):
+        the constants of the gain F of r̈_P = Z + F u (thesis eq. 3.22)."""
+        ib = 1.0 / self.m_bar
+        return (ib + 1.0 / self.m1, ib + 1.0 / self.m2, ib + 1.0 / self.m3,
+                1.0 / self.J1, 1.0 / self.J2, 1.0 / self.J3)
+
 
 # --------------------------------------------------------------------------- files
 

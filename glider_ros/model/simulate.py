@@ -26,8 +26,13 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
-from glider_ros.model.control import Command, Controller, state3d_from_parts
-from glider_ros.model.dynamics import ivp_fun, momentum_from_rate
+from glider_ros.model.control import (
+    Command,
+    Controller,
+    state3d_from_parts,
+    state_planar_from_parts,
+)
+from glider_ros.model.dynamics import ivp_fun
 from glider_ros.model.equilibria import (
     Equilibrium,
     opposite_ballast,
@@ -58,6 +63,7 @@ __all__ = [
     "MissionResult",
     "build_glide_set",
     "build_mission",
+    "equilibrium_setpoints",
     "initial_state",
 ]
 
@@ -96,6 +102,23 @@ def build_glide_set(veh: Vehicle, cfg: GuidanceConfig, model: str) -> GlideSet:
     return GlideSet(down, up, spiral, table)
 
 
+def equilibrium_setpoints(glides: GlideSet, model: str, heading_gain: float
+                          ) -> list[tuple[GlideMode, Equilibrium, Setpoint]]:
+    """(course index, equilibrium, set-point) for each glide of ``glides``, the set-point as
+    :class:`~glider_ros.model.guidance.Guidance3D` holds it there with ψ_d = 0: heading hold
+    with gain ``heading_gain`` (m/rad) on the 3D straight legs, off on the spiral and in 2D.
+    The points of the stability analysis of thesis §3.3."""
+    out = []
+    for mode, eq in ((GlideMode.DOWN, glides.down), (GlideMode.UP, glides.up),
+                     (GlideMode.SPIRAL_UP, glides.spiral)):
+        if eq is None:
+            continue
+        hold = model == "3d" and mode != GlideMode.SPIRAL_UP
+        out.append((mode, eq, Setpoint(mode, eq.xi, eq.r_p, eq.m_b, 0.0, hold,
+                                       heading_gain if hold else 0.0)))
+    return out
+
+
 def initial_state(sc: Scenario, glides: GlideSet) -> tuple[float, ...]:
     """Initial state (X3 or X2) of a scenario (``initial:`` section, see ``InitialConfig``)."""
     ini = sc.initial
@@ -114,10 +137,9 @@ def initial_state(sc: Scenario, glides: GlideSet) -> tuple[float, ...]:
         return eq.state3d(pos, psi)
     theta, phi = math.radians(ini.theta_deg), math.radians(ini.phi_deg)
     if sc.info.model == "planar":
-        v1, _, v3 = ini.v_frd
-        p = momentum_from_rate(ini.v_frd, ini.omega_frd, ini.r_p, ini.r_p_dot, veh.m_bar)
-        return (pos[0], pos[2], theta, ini.omega_frd[1], v1, v3, ini.r_p[0], ini.r_p[2],
-                p[0], p[2], m_b)  # fmt: skip
+        return state_planar_from_parts(pos[0], pos[2], theta, ini.omega_frd[1], ini.v_frd[0],
+                                       ini.v_frd[2], ini.r_p[0], ini.r_p[2], ini.r_p_dot[0],
+                                       ini.r_p_dot[2], m_b, veh)
     q = quat_from_euler(psi, theta, phi)
     return state3d_from_parts(pos, q, ini.omega_frd, ini.v_frd, ini.r_p, ini.r_p_dot, m_b, veh)
 
