@@ -1,0 +1,29 @@
+# glider_ros — `make demo` flies a mission, `make test` runs the whole suite.
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+
+.PHONY: setup test lint bench demo doctor clean
+
+setup:
+	@$(PYTHON) scripts/bootstrap.py --venv $(VENV)
+
+# pytest's exit 5 (no test collected) fails like any other non-zero exit.
+test: setup
+	@$(BIN)/python -m pytest $(PYTEST_ARGS); code=$$?; \
+	  if [ $$code -eq 5 ]; then echo "make test: pytest collected no test" >&2; fi; exit $$code
+
+lint: setup
+	$(BIN)/ruff check .
+
+bench: setup
+	@set -e; for b in bench/bench_*.py; do echo "== $$b"; $(BIN)/python $$b; done
+
+demo: setup
+	$(BIN)/glider-mission
+
+doctor: setup
+	$(BIN)/glider-doctor
+
+clean:
+	rm -rf $(VENV)/.glider_build $(VENV)/.glider_stamps build install log

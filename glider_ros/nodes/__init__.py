@@ -1,0 +1,1 @@
+"""Thin rclpy node adapters around glider_ros.model."""

@@ -1,0 +1,1 @@
+"""ROS-side helpers shared by the nodes: conversions, QoS profiles, parameters."""

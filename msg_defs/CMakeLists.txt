@@ -1,0 +1,19 @@
+cmake_minimum_required(VERSION 3.8)
+project(glider_msgs)
+
+find_package(ament_cmake REQUIRED)
+find_package(rosidl_default_generators REQUIRED)
+find_package(std_msgs REQUIRED)
+find_package(geometry_msgs REQUIRED)
+
+rosidl_generate_interfaces(${PROJECT_NAME}
+  "msg/InternalState.msg"
+  "msg/ActuatorCommand.msg"
+  "msg/GlideSetpoint.msg"
+  "msg/GuidanceStatus.msg"
+  "srv/SetTarget.srv"
+  DEPENDENCIES std_msgs geometry_msgs
+)
+
+ament_export_dependencies(rosidl_default_runtime)
+ament_package()

@@ -1,0 +1,27 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>glider_msgs</name>
+  <version>0.1.0</version>
+  <description>
+    Interfaces of glider_ros: glider internal state, actuator command, glide set-point,
+    guidance status and the SetTarget service. Body quantities are in the thesis body frame
+    FRD (frame_id base_link_frd), SI units.
+  </description>
+  <maintainer email="maintainer@glider-ros.dev">glider_ros maintainers</maintainer>
+  <license>Apache-2.0</license>
+
+  <buildtool_depend>ament_cmake</buildtool_depend>
+  <buildtool_depend>rosidl_default_generators</buildtool_depend>
+
+  <depend>std_msgs</depend>
+  <depend>geometry_msgs</depend>
+
+  <exec_depend>rosidl_default_runtime</exec_depend>
+
+  <member_of_group>rosidl_interface_packages</member_of_group>
+
+  <export>
+    <build_type>ament_cmake</build_type>
+  </export>
+</package>

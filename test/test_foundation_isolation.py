@@ -1,0 +1,88 @@
+"""Domain leases are exclusive within a process, across processes and survive crashes."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from glider_ros.isolation import (
+    LOCK_DIR_ENV,
+    DomainLease,
+    DomainLeaseError,
+    isolated_env,
+    start_process,
+)
+
+HOLDER = '''
+import sys
+from glider_ros.isolation import DomainLease
+with DomainLease(timeout=0.0, candidates=[int(sys.argv[1])]) as lease:
+    print(lease.domain_id, flush=True)
+    sys.stdin.read()
+'''
+
+
+@pytest.fixture
+def private_locks(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    """Lock files in a directory of this test only, so real leases are not touched."""
+    monkeypatch.setenv(LOCK_DIR_ENV, str(tmp_path))
+    return tmp_path
+
+
+def start_holder(domain_id: int) -> subprocess.Popen:
+    """A process holding a lease on `domain_id` until its stdin closes."""
+    proc = start_process([sys.executable, '-c', HOLDER, str(domain_id)], env=os.environ,
+                         stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    assert proc.stdout.readline().strip() == str(domain_id)
+    return proc
+
+
+def test_leases_in_one_process_are_distinct(private_locks: Path) -> None:
+    leases = [DomainLease(timeout=0.0, candidates=range(1, 4)) for _ in range(3)]
+    ids = [lease.acquire() for lease in leases]
+    assert sorted(ids) == [1, 2, 3]
+    with pytest.raises(DomainLeaseError):
+        DomainLease(timeout=0.0, candidates=range(1, 4)).acquire()
+    leases[1].release()
+    with DomainLease(timeout=0.0, candidates=range(1, 4)) as again:
+        assert again.domain_id == ids[1]
+    for lease in leases:
+        lease.release()
+
+
+def test_lease_is_exclusive_across_processes(private_locks: Path) -> None:
+    holder = start_holder(7)
+    try:
+        with pytest.raises(DomainLeaseError):
+            DomainLease(timeout=0.0, candidates=[7]).acquire()
+    finally:
+        holder.stdin.close()
+        assert holder.wait(10) == 0
+    with DomainLease(timeout=0.0, candidates=[7]) as lease:
+        assert lease.domain_id == 7
+
+
+def test_killed_holder_releases_its_id(private_locks: Path) -> None:
+    holder = start_holder(9)
+    os.killpg(holder.pid, signal.SIGKILL)  # no clean-up code runs in the holder
+    assert holder.wait(10) == -signal.SIGKILL
+    holder.stdin.close()
+    with DomainLease(timeout=0.0, candidates=[9]) as lease:
+        assert lease.domain_id == 9
+
+
+def test_lease_env_is_localhost_only(private_locks: Path) -> None:
+    with DomainLease(timeout=0.0, candidates=[42]) as lease:
+        env = lease.env
+    assert env['ROS_DOMAIN_ID'] == '42'
+    assert env['ROS_AUTOMATIC_DISCOVERY_RANGE'] == 'LOCALHOST'
+    base = {'ROS_LOCALHOST_ONLY': '1', 'ROS_STATIC_PEERS': '10.0.0.1', 'KEEP': 'x'}
+    assert isolated_env(3, base) == {'KEEP': 'x', 'ROS_DOMAIN_ID': '3',
+                                     'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
+    with pytest.raises(RuntimeError):
+        _ = lease.domain_id
