@@ -11,8 +11,8 @@ Steps, each skipped when its stamp (a hash of its inputs) is unchanged:
 4. ``glider_msgs`` built from ``msg_defs/`` with cmake + ninja and installed into the venv;
 5. ``glider_ros`` installed editable (the working tree is live), plus the ament layout that
    ``ros2 run`` / ``ros2 launch`` need: the index marker, ``share/glider_ros/{package.xml,
-   config,launch}`` as symlinks into the tree and ``lib/glider_ros/<exe>`` links to the console
-   scripts.
+   config,launch}`` as per-file symlinks into the tree and ``lib/glider_ros/<exe>`` wrappers
+   that exec the console scripts.
 
 Usage: ``python3 scripts/bootstrap.py [--venv DIR] [--check] [--lock]``; ``--check`` only names
 the steps that would be redone (exit 1 if any).
@@ -291,6 +291,51 @@ def link(path: Path, target: Path) -> None:
     path.symlink_to(rel)
 
 
+def mirror(dst: Path, src: Path) -> None:
+    """Make `dst` a real directory tree of per-file symlinks into `src`.
+
+    ros2launch finds launch files with ``os.walk`` (no ``followlinks``), so a symlinked
+    directory would hide them; per-file links keep the files live from the tree.
+    """
+    wanted = {f.relative_to(src): os.path.relpath(f, (dst / f.relative_to(src)).parent)
+              for f in src.rglob('*') if f.is_file() and '__pycache__' not in f.parts}
+    have = {} if dst.is_symlink() or not dst.is_dir() else {
+        p.relative_to(dst): os.readlink(p) if p.is_symlink() else None
+        for p in dst.rglob('*') if not p.is_dir() or p.is_symlink()}
+    if (have == wanted and not dst.is_symlink()) or not redo(f'link {dst.name}'):
+        return
+    if dst.is_symlink() or dst.is_file():
+        dst.unlink()
+    elif dst.is_dir():
+        shutil.rmtree(dst)
+    for rel, target in sorted(wanted.items()):
+        (dst / rel).parent.mkdir(parents=True, exist_ok=True)
+        (dst / rel).symlink_to(target)
+    dst.mkdir(parents=True, exist_ok=True)
+
+
+WRAPPER = """#!/bin/sh
+# ROS executable of glider_ros (made by scripts/bootstrap.py). ros_wheels_bootstrapper adds
+# this venv's lib/ to LD_LIBRARY_PATH only when _ROS_WHEELS_BOOTSTRAP_COMPLETE is unset; a
+# parent from another ROS-wheels venv (ros2 run, ros2 launch) has set it for its own venv.
+case ":$LD_LIBRARY_PATH:" in *":{lib}:"*) ;; *) unset _ROS_WHEELS_BOOTSTRAP_COMPLETE ;; esac
+exec "{exe}" "$@"
+"""
+
+
+def write_wrapper(path: Path, exe: Path, lib: Path) -> None:
+    """Write the `ros2 run` wrapper `path` that execs the console script `exe`."""
+    text = WRAPPER.format(lib=lib, exe=exe)
+    if (path.is_file() and not path.is_symlink() and path.read_text() == text
+            and os.access(path, os.X_OK)) or not redo(f'wrapper {path.name}'):
+        return
+    if path.is_symlink() or path.exists():
+        path.unlink()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(text)
+    path.chmod(0o755)
+
+
 def ensure_ament_layout(venv: Path) -> None:
     """Marker, share/glider_ros and lib/glider_ros as `ros2 run/launch` expect them."""
     marker = venv / 'share' / 'ament_index' / 'resource_index' / 'packages' / PACKAGE
@@ -298,15 +343,16 @@ def ensure_ament_layout(venv: Path) -> None:
         marker.parent.mkdir(parents=True, exist_ok=True)
         marker.touch()
     share = venv / 'share' / PACKAGE
-    for name in ('package.xml', 'config', 'launch'):
-        link(share / name, ROOT / name)
+    link(share / 'package.xml', ROOT / 'package.xml')
+    for name in ('config', 'launch'):
+        mirror(share / name, ROOT / name)
     lib = venv / 'lib' / PACKAGE
     names = executables(venv)
     for stale in lib.iterdir() if lib.is_dir() else ():
         if stale.name not in names and redo(f'remove {stale.name}'):
             stale.unlink()
     for name in names:
-        link(lib / name, venv / 'bin' / f'glider-{name}')
+        write_wrapper(lib / name, venv / 'bin' / f'glider-{name}', venv / 'lib')
 
 
 def write_lock(venv: Path) -> None:

@@ -76,8 +76,14 @@ def test_ament_index_marker_and_share() -> None:
     assert marker.is_file()
     share = PREFIX / 'share' / 'glider_ros'
     assert ET.parse(share / 'package.xml').getroot().findtext('name') == 'glider_ros'
-    assert (share / 'config').resolve() == REPO / 'config'
-    assert (share / 'launch').resolve() == REPO / 'launch'
+    # real directories of per-file links: ros2launch walks share/ without following links
+    for name in ('config', 'launch'):
+        assert (share / name).is_dir() and not (share / name).is_symlink(), name
+        files = sorted(p.relative_to(REPO / name) for p in (REPO / name).rglob('*')
+                       if p.is_file() and '__pycache__' not in p.parts)
+        assert files, name
+        for rel in files:
+            assert (share / name / rel).resolve() == REPO / name / rel, rel
 
 
 def test_executables_match_the_contract() -> None:
@@ -112,3 +118,16 @@ def test_doctor_fails_with_one_line(ros_env: dict[str, str]) -> None:
     assert out.returncode == 1
     assert out.stderr.splitlines() == [
         "doctor: FAILED: ROS_DOMAIN_ID='not-a-number' is not an integer in 0..232"]
+
+
+def test_ros_executables_run_under_a_foreign_bootstrap(ros_env: dict[str, str]) -> None:
+    # `ros2 run` from another ROS-wheels venv has already bootstrapped itself: it sets
+    # _ROS_WHEELS_BOOTSTRAP_COMPLETE and its own LD_LIBRARY_PATH, which lacks this venv's lib/.
+    foreign = {**ros_env, '_ROS_WHEELS_BOOTSTRAP_COMPLETE': '1', 'LD_LIBRARY_PATH': ''}
+    bare = subprocess.run([str(PREFIX / 'bin' / 'glider-doctor')], env=foreign,
+                          capture_output=True, text=True, timeout=60)
+    assert bare.returncode != 0 and 'cannot open shared object' in bare.stdout + bare.stderr
+    wrapped = subprocess.run([str(PREFIX / 'lib' / 'glider_ros' / 'doctor')], env=foreign,
+                             capture_output=True, text=True, timeout=60)
+    assert wrapped.returncode == 0, wrapped.stdout + wrapped.stderr
+    assert 'doctor: OK' in wrapped.stdout

@@ -53,10 +53,17 @@ def check_domain() -> None:
 def check_msgs() -> None:
     try:
         import glider_msgs.msg
-        from glider_msgs.srv import SetTarget  # noqa: F401
+        from glider_msgs.srv import SetTarget
     except ImportError as exc:
         raise DoctorError(f'glider_msgs does not import ({exc}); run `make setup` '
                       '(or build msg_defs/ with colcon)') from exc
+    try:  # loads the C type support a publisher needs: a plain import does not
+        for msg_type in (glider_msgs.msg.InternalState, SetTarget):
+            msg_type.__class__.__import_type_support__()
+    except Exception as exc:  # rosidl raises its own UnsupportedTypeSupport (an Exception)
+        raise DoctorError(f'glider_msgs type support does not load ({exc}); is this venv\'s '
+                          'lib/ on LD_LIBRARY_PATH? Start nodes through lib/glider_ros/<exe> '
+                          'or `make setup` again') from exc
     show('glider_msgs', str(Path(glider_msgs.msg.__file__).parent.parent))
 
 
