@@ -1,0 +1,183 @@
+"""Controller node: the feedback-linearizing mass/ballast controller of the model.
+
+Builds the state X3 (or X2) from ``odom`` + ``internal_state``, calls
+:meth:`glider_ros.model.control.Controller.command` with the current ``setpoint`` and
+publishes ``actuator_cmd`` stamped with the state's time (the start of the period it is for).
+
+- real time: a timer on sim time every ``timing.control_period`` uses the latest state;
+- lockstep: each state sample t_k (odom and internal_state with the same stamp) is answered
+  once, after guidance's set-point stamped t_k when guidance is due at t_k
+  (k % guidance_every == 0), so the command is the headless loop's.
+
+Inputs older than ``stale_timeout`` on wall time (sim time stops when the graph stalls) are
+reported once, and again when they are fresh.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+from builtin_interfaces.msg import Time
+from glider_msgs.msg import ActuatorCommand, GlideSetpoint, InternalState
+from nav_msgs.msg import Odometry
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+
+from glider_ros.model.guidance import Setpoint
+from glider_ros.model.simulate import build_mission
+from glider_ros.ros import qos
+from glider_ros.ros.conversions import (
+    ConversionError,
+    command_to_msg,
+    ns_to_stamp,
+    planar_from_3d,
+    setpoint_from_msg,
+    stamp_to_ns,
+    state_from_messages,
+)
+from glider_ros.ros.node_params import (
+    NodeParam,
+    TimerStats,
+    declare_node_parameters,
+    declare_scenario,
+    run_node,
+)
+
+PARAMS = (
+    NodeParam('lockstep', False, 'answer each state sample, waiting for the due set-point'),
+    NodeParam('stale_timeout', 1.0, 'wall time after which missing inputs are reported [s]',
+              0.01, 60.0),
+)
+
+
+class ControllerNode(Node):
+    """The glider controller (module docstring)."""
+
+    def __init__(self) -> None:
+        super().__init__('controller', namespace='/glider')
+        self.sc = declare_scenario(self)
+        p = declare_node_parameters(self, PARAMS)
+        self.lockstep: bool = p['lockstep']
+        self.stale_timeout: float = p['stale_timeout']
+        loop = build_mission(self.sc).loop
+        self.controller = loop.controller
+        self.planar = self.sc.info.model == 'planar'
+        self.period_ns = round(self.sc.timing.control_period * 1e9)
+        self.every = self.sc.timing.guidance_every
+        self.setpoint: Setpoint = loop.setpoint
+        self._sp_ns = -1
+        self._odom: Odometry | None = None
+        self._internal: InternalState | None = None
+        self._pair_ns = -1  # stamp of a complete (odom, internal_state) pair not yet answered
+        self._sample: tuple[Odometry, InternalState] | None = None  # latest complete pair
+        self._wall = {'odom': 0.0, 'internal_state': 0.0}
+        self._stale: set[str] = set()
+        self._cmd = ActuatorCommand()
+        self.pub = self.create_publisher(ActuatorCommand, 'actuator_cmd', qos.COMMAND)
+        self.create_subscription(Odometry, 'odom', self._on_odom, qos.STATE)
+        self.create_subscription(InternalState, 'internal_state', self._on_internal, qos.STATE)
+        self.create_subscription(GlideSetpoint, 'setpoint', self._on_setpoint, qos.SETPOINT)
+        self.stats: TimerStats | None = None
+        if not self.lockstep:
+            self.stats = TimerStats()
+            self.create_timer(self.sc.timing.control_period, self._on_timer)
+        self.create_timer(0.25, self._on_watch, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.get_logger().info(
+            f'controller up: {self.sc.info.model} model, '
+            f'{"lockstep" if self.lockstep else "timer on sim time"}, period '
+            f'{self.sc.timing.control_period:g} s')
+
+    def _on_odom(self, msg: Odometry) -> None:
+        self._wall['odom'] = time.monotonic()
+        self._odom = msg
+        self._pair(msg.header.stamp)
+
+    def _on_internal(self, msg: InternalState) -> None:
+        self._wall['internal_state'] = time.monotonic()
+        self._internal = msg
+        self._pair(msg.header.stamp)
+
+    def _pair(self, stamp: Time) -> None:
+        if self._odom is None or self._internal is None:
+            return
+        if self._odom.header.stamp != self._internal.header.stamp:
+            return
+        self._pair_ns = stamp_to_ns(stamp)
+        self._sample = (self._odom, self._internal)
+        if self.lockstep:
+            self._answer()
+
+    def _on_setpoint(self, msg: GlideSetpoint) -> None:
+        try:
+            self.setpoint = setpoint_from_msg(msg)
+        except ConversionError as exc:
+            self.get_logger().error(f'set-point refused: {exc}', throttle_duration_sec=5.0)
+            return
+        self._sp_ns = stamp_to_ns(msg.header.stamp)
+        if self.lockstep:
+            self._answer()
+
+    def _answer(self) -> None:
+        """Lockstep: command the pending sample once its set-point condition holds."""
+        t_ns = self._pair_ns
+        if t_ns < 0:
+            return
+        k = round(t_ns / self.period_ns)
+        if k % self.every == 0 and self._sp_ns != t_ns:
+            return  # guidance is due at t_k: wait for its set-point
+        self._pair_ns = -1
+        self.command(t_ns)
+
+    def _on_timer(self) -> None:
+        if self.stats is not None:
+            self.stats.tick()
+        if self._sample is not None:
+            self.command(stamp_to_ns(self._sample[0].header.stamp))
+
+    def command(self, t_ns: int) -> None:
+        """Compute and publish the command for the latest sample, stamped ``t_ns``."""
+        assert self._sample is not None
+        try:
+            x = state_from_messages(*self._sample, self.sc.vehicle)
+        except ConversionError as exc:
+            self.get_logger().error(f'state refused, no command: {exc}',
+                                    throttle_duration_sec=5.0)
+            return
+        if self.planar:
+            x = planar_from_3d(x)
+        cmd = self.controller.command(x, self.setpoint)
+        try:
+            self.pub.publish(command_to_msg(cmd.u, cmd.u4, ns_to_stamp(t_ns), self._cmd))
+        except ConversionError as exc:
+            self.get_logger().error(f'controller output refused: {exc}',
+                                    throttle_duration_sec=5.0)
+
+    def _on_watch(self) -> None:
+        """Report inputs that stopped (or came back), on wall time."""
+        now = time.monotonic()
+        for topic, wall in self._wall.items():
+            if wall == 0.0:
+                continue
+            age = now - wall
+            if age > self.stale_timeout and topic not in self._stale:
+                self._stale.add(topic)
+                self.get_logger().warning(f'input {topic} stale: nothing for {age:.1f} s')
+            elif age <= self.stale_timeout and topic in self._stale:
+                self._stale.discard(topic)
+                self.get_logger().info(f'input {topic} fresh again')
+
+    def close(self) -> None:
+        """Print the timer statistics (used by bench/bench_graph.py)."""
+        if self.stats is not None:
+            print(f'[{self.get_fully_qualified_name()}] {self.stats.report("control timer")}',
+                  file=sys.stderr, flush=True)
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point of ``glider-controller`` / ``ros2 run glider_ros controller``."""
+    return run_node(ControllerNode, 'glider-controller', args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

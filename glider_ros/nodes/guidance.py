@@ -1,0 +1,252 @@
+"""Guidance node: the model's mission guidance (2D sector-of-sight, 3D boundary/cylinder/LOS).
+
+Takes a target on ``target`` (geometry_msgs/PointStamped) or the ``set_target`` service, in
+frame ``odom`` (ENU) or ``odom_ned`` (NED).  A target that is not finite, in another frame, or
+outside the operating area (horizontal distance from the ``odom`` origin above
+``operating_radius``, or depth outside [0, guidance.d_max]) is refused (service:
+``accepted=false`` and the reason; topic: one logged error) and the mission in flight goes on
+untouched.  A new target during a mission re-plans from where the glider is.
+
+Publishes ``setpoint`` and ``guidance_status`` every guidance period of a mission:
+- real time: on a timer on sim time (``timing.guidance_period``) from the latest ``odom``;
+- lockstep: on the ``odom`` sample t_k with k % guidance_every == 0, once per sample, so the
+  controller (which waits for it) flies the headless sequence.
+The node also reports when ``actuator_cmd`` stops during a mission (a lost controller).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+
+from geometry_msgs.msg import PointStamped
+from glider_msgs.msg import ActuatorCommand, GlideSetpoint, GuidanceStatus
+from glider_msgs.srv import SetTarget
+from nav_msgs.msg import Odometry
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+
+from glider_ros.model.guidance import MissionState
+from glider_ros.model.simulate import build_mission
+from glider_ros.ros import qos
+from glider_ros.ros.conversions import (
+    ConversionError,
+    ns_to_stamp,
+    planar_from_3d,
+    pose_twist_from_odometry,
+    setpoint_to_msg,
+    stamp_to_ns,
+    target_point_enu,
+    target_to_ned,
+)
+from glider_ros.ros.node_params import (
+    NodeParam,
+    TimerStats,
+    declare_node_parameters,
+    declare_scenario,
+    run_node,
+)
+
+PARAMS = (
+    NodeParam('lockstep', False, 'compute on each due odom sample instead of a timer'),
+    NodeParam('operating_radius', 2000.0, 'targets farther than this from the odom origin '
+              '(horizontal) are refused [m]', 1.0, 1e6),
+    NodeParam('controller_timeout', 2.0, 'wall time without actuator_cmd during a mission '
+              'before the controller is reported lost [s]', 0.1, 60.0),
+    NodeParam('odom_frame', 'odom', 'world frame id (ENU) of targets and status'),
+    NodeParam('ned_frame', 'odom_ned', 'world frame id (NED) accepted for targets'),
+)
+_ACTIVE = (MissionState.TRANSIT, MissionState.SURFACING)
+#: guidance_status message once the glider's position is known (targets are taken from then)
+READY_MESSAGE = 'idle: glider position known, waiting for a target'
+# the guidance reads position and attitude only; the rest of X3 is not on odom
+_NOT_ON_ODOM = [math.nan] * 7
+
+
+class GuidanceNode(Node):
+    """The glider guidance (module docstring)."""
+
+    def __init__(self) -> None:
+        super().__init__('guidance', namespace='/glider')
+        self.sc = declare_scenario(self)
+        p = declare_node_parameters(self, PARAMS)
+        self.lockstep: bool = p['lockstep']
+        self.radius: float = p['operating_radius']
+        self.odom_frame, self.ned_frame = p['odom_frame'], p['ned_frame']
+        self.guidance = build_mission(self.sc).loop.guidance
+        self.planar = self.sc.info.model == 'planar'
+        self.period = self.sc.timing.control_period
+        self.period_ns = round(self.period * 1e9)
+        self.every = self.sc.timing.guidance_every
+        self._odom: Odometry | None = None
+        self._last_k = -1
+        self._n_events = 0
+        self._message = 'idle: waiting for a target'
+        self._target_msg = PointStamped()
+        self._sp_msg = GlideSetpoint()
+        self._controller_lost = False
+        self._controller_timeout: float = p['controller_timeout']
+        self._cmd_wall = time.monotonic()
+        self.pub_sp = self.create_publisher(GlideSetpoint, 'setpoint', qos.SETPOINT)
+        self.pub_status = self.create_publisher(GuidanceStatus, 'guidance_status', qos.STATUS)
+        self.create_subscription(Odometry, 'odom', self._on_odom, qos.STATE)
+        self.create_subscription(PointStamped, 'target', self._on_target, qos.TARGET)
+        self.create_service(SetTarget, 'set_target', self._on_set_target)
+        # raw: only the arrival time matters (controller watchdog), no deserialization
+        self.create_subscription(ActuatorCommand, 'actuator_cmd', self._on_command, qos.COMMAND,
+                                 raw=True)
+        self.stats: TimerStats | None = None
+        if not self.lockstep:
+            self.stats = TimerStats()
+            self.create_timer(self.sc.timing.guidance_period, self._on_timer)
+        self.create_timer(0.5, self._on_watch, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.publish_status()
+        self.get_logger().info(
+            f'guidance up: {self.sc.info.model} model, '
+            f'{"lockstep" if self.lockstep else "timer on sim time"}, period '
+            f'{self.sc.timing.guidance_period:g} s; waiting for a target')
+
+    # ------------------------------------------------------------------ state
+
+    def _state(self) -> tuple[float, list[float]]:
+        """(t, state) of the latest odom sample, t = k * control_period as headless."""
+        assert self._odom is not None
+        k = round(stamp_to_ns(self._odom.header.stamp) / self.period_ns)
+        x3 = pose_twist_from_odometry(self._odom) + _NOT_ON_ODOM
+        return k * self.period, (planar_from_3d(x3) if self.planar else x3)
+
+    def _on_odom(self, msg: Odometry) -> None:
+        first = self._odom is None
+        self._odom = msg
+        if first:
+            self._message = READY_MESSAGE
+            self.publish_status()
+        if not self.lockstep or self.guidance.mission_state not in _ACTIVE:
+            return
+        k = round(stamp_to_ns(msg.header.stamp) / self.period_ns)
+        if k % self.every == 0 and k != self._last_k:
+            self._last_k = k
+            self.update()
+
+    def _on_timer(self) -> None:
+        if self.stats is not None:
+            self.stats.tick()
+        if self._odom is not None and self.guidance.mission_state in _ACTIVE:
+            self.update()
+
+    def update(self) -> None:
+        """One guidance step from the latest odom; publish set-point and status."""
+        try:
+            t, x = self._state()
+        except ConversionError as exc:
+            self.get_logger().error(f'odom refused: {exc}', throttle_duration_sec=5.0)
+            return
+        sp = self.guidance.update(t, x)
+        stamp = self._odom.header.stamp
+        self.pub_sp.publish(setpoint_to_msg(sp, stamp, self._sp_msg))
+        events = self.guidance.events
+        for ev in events[self._n_events:]:
+            data = ', '.join(f'{k}={_fmt(v)}' for k, v in ev.data.items())
+            self._message = f't = {ev.t:.1f} s: {ev.kind} {data}'.strip()
+            self.get_logger().info(self._message)
+        self._n_events = len(events)
+        self.publish_status()
+
+    def publish_status(self) -> None:
+        """Publish guidance_status (latched) for the latest sample."""
+        g = self.guidance
+        msg = GuidanceStatus()
+        stamp = self._odom.header.stamp if self._odom is not None else ns_to_stamp(0)
+        msg.header.stamp = stamp
+        msg.header.frame_id = self.odom_frame
+        msg.mission_state = int(g.mission_state)
+        msg.mode = int(g.mode)
+        msg.distance_to_target = float(g.distance_to_target)
+        if g.target_ned is not None:
+            msg.target = target_point_enu(g.target_ned, stamp, self.odom_frame)
+        msg.message = self._message
+        self.pub_status.publish(msg)
+
+    # ------------------------------------------------------------------ targets
+
+    def set_target(self, msg: PointStamped) -> str:
+        """Take a target or raise ConversionError with the reason; returns a description."""
+        p = target_to_ned(msg, self.odom_frame, self.ned_frame)
+        horizontal = math.hypot(p[0], p[1])
+        if horizontal > self.radius:
+            raise ConversionError(f'target {_fmt(p)} m NED is {horizontal:.0f} m from the '
+                                  f'odom origin, outside operating_radius {self.radius:g} m')
+        d_max = self.sc.guidance.d_max
+        if not 0.0 <= p[2] <= d_max:
+            raise ConversionError(f'target depth {p[2]:g} m is outside [0, {d_max:g}] m '
+                                  '(guidance.d_max)')
+        if self._odom is None:
+            raise ConversionError('no odom received yet: the glider position is unknown')
+        t, x = self._state()
+        replan = self.guidance.mission_state in _ACTIVE
+        self.guidance.set_target(t, p, x)
+        self._last_k = -1
+        self._cmd_wall = time.monotonic()
+        self._message = (f'{"re-planned" if replan else "mission started"} at t = {t:.1f} s '
+                         f'to {_fmt(p)} m NED')
+        self.get_logger().info(self._message)
+        self._n_events = len(self.guidance.events)
+        self.publish_status()
+        return self._message
+
+    def _on_target(self, msg: PointStamped) -> None:
+        try:
+            self.set_target(msg)
+        except ConversionError as exc:
+            self.get_logger().error(f'target refused: {exc}')
+
+    def _on_set_target(self, request: SetTarget.Request,
+                       response: SetTarget.Response) -> SetTarget.Response:
+        try:
+            response.message = self.set_target(request.target)
+            response.accepted = True
+        except ConversionError as exc:
+            response.accepted = False
+            response.message = f'target refused: {exc}'
+            self.get_logger().warning(response.message)
+        return response
+
+    # ------------------------------------------------------------------ watch
+
+    def _on_command(self, _msg: bytes) -> None:
+        self._cmd_wall = time.monotonic()
+
+    def _on_watch(self) -> None:
+        """Report a lost controller (no actuator_cmd on wall time) during a mission."""
+        age = time.monotonic() - self._cmd_wall
+        lost = self.guidance.mission_state in _ACTIVE and age > self._controller_timeout
+        if lost and not self._controller_lost:
+            self.get_logger().error(f'controller lost: no actuator_cmd for {age:.1f} s; the '
+                                    'simulator holds the actuators')
+        elif not lost and self._controller_lost:
+            self.get_logger().info('controller back: actuator_cmd flowing again')
+        self._controller_lost = lost
+
+    def close(self) -> None:
+        """Print the timer statistics (used by bench/bench_graph.py)."""
+        if self.stats is not None:
+            print(f'[{self.get_fully_qualified_name()}] {self.stats.report("guidance timer")}',
+                  file=sys.stderr, flush=True)
+
+
+def _fmt(v: object) -> str:
+    if isinstance(v, float):
+        return f'{v:.4g}'
+    if isinstance(v, (tuple, list)):
+        return '(' + ', '.join(_fmt(c) for c in v) + ')'
+    return str(v)
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point of ``glider-guidance`` / ``ros2 run glider_ros guidance``."""
+    return run_node(GuidanceNode, 'glider-guidance', args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

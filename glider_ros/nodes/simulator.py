@@ -1,0 +1,309 @@
+"""Simulator node: integrates the glider model, owns ``/clock``, publishes the state.
+
+One step is one control period (``timing.control_period``, RK4 with ``timing.substeps``), the
+integration of :class:`glider_ros.model.simulate.ClosedLoop`, with the latest
+``actuator_cmd`` held over it.  The node starts at the scenario's initial condition and waits
+there (republishing it, time not advancing) until ``guidance_status`` reports a mission.
+
+Modes (parameter ``lockstep``):
+
+- real time: a wall timer steps every ``control_period / real_time_factor`` seconds with the
+  latest command (zero-order hold);
+- lockstep: after publishing the state at t_k the node waits for the command stamped t_k
+  (the controller, in turn, waits for guidance's set-point stamped t_k when guidance is due),
+  then integrates: the same sequence as the headless loop, as fast as the graph allows
+  (``real_time_factor`` > 0 caps the pace, 0 = no cap).
+
+With no command for the period within ``command_timeout`` (wall s), the actuators lock: the
+pump stops (u4 = 0) and the shifter holds the movable mass (its velocity relative to the hull
+is driven to zero within one period), and the node says so once; in lockstep it then steps at
+wall speed until commands come back.  A non-finite or diverging state stops the integration.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+
+import numpy as np
+from glider_msgs.msg import ActuatorCommand, GuidanceStatus, InternalState
+from nav_msgs.msg import Odometry
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock as ClockMsg
+
+from glider_ros.model.control import Command, closed_form_fz3d, closed_form_fz_planar
+from glider_ros.model.dynamics import r_p_dot3d
+from glider_ros.model.simulate import build_mission
+from glider_ros.ros import qos
+from glider_ros.ros.conversions import (
+    command_from_msg,
+    internal_state_from_state,
+    ns_to_stamp,
+    odometry_from_state,
+    planar_to_3d,
+    stamp_to_ns,
+)
+from glider_ros.ros.node_params import (
+    NodeParam,
+    TimerStats,
+    declare_node_parameters,
+    declare_scenario,
+    run_node,
+)
+
+PARAMS = (
+    NodeParam('lockstep', False, 'wait each control period for the command stamped for it'),
+    NodeParam('real_time_factor', 1.0, 'sim seconds per wall second [-]; in lockstep '
+              '0 = as fast as the graph allows', 0.0, 1000.0),
+    NodeParam('command_timeout', 1.0, 'wall time without a command before the actuators '
+              'lock [s]', 0.01, 60.0),
+    NodeParam('idle_period', 0.5, 'wall period of the state republished while waiting for a '
+              'mission [s]', 0.01, 10.0),
+    NodeParam('max_speed', 5.0, 'speed above which the state counts as diverged [m/s]',
+              0.0, 1e3),
+    NodeParam('max_rate', 5.0, 'body rate above which the state counts as diverged [rad/s]',
+              0.0, 1e3),
+    NodeParam('odom_frame', 'odom', 'world frame id of odom (ENU)'),
+    NodeParam('base_frame', 'base_link', 'body frame id of odom (FLU)'),
+)
+MAX_CATCH_UP = 10  # steps one late tick may take to get back on the paced schedule
+RESEND_AFTER = 0.25  # s wall: lockstep republishes a sample not answered by then
+_ACTIVE = (GuidanceStatus.STATE_TRANSIT, GuidanceStatus.STATE_SURFACING)
+
+
+class SimulatorNode(Node):
+    """The glider simulator (module docstring)."""
+
+    def __init__(self) -> None:
+        super().__init__('simulator', namespace='/glider')
+        self.sc = declare_scenario(self)
+        p = declare_node_parameters(self, PARAMS)
+        self.lockstep: bool = p['lockstep']
+        self.rtf: float = p['real_time_factor']
+        if self.rtf == 0.0 and not self.lockstep:
+            self.rtf = 1.0
+        self.command_timeout: float = p['command_timeout']
+        self.max_speed, self.max_rate = p['max_speed'], p['max_rate']
+        self.odom_frame, self.base_frame = p['odom_frame'], p['base_frame']
+        loop = build_mission(self.sc).loop
+        self.loop = loop
+        self.planar = self.sc.info.model == 'planar'
+        self.period = self.sc.timing.control_period
+        self.period_ns = round(self.period * 1e9)
+        self.x: tuple[float, ...] = loop.x
+        self.k = 0
+        self.u4 = 0.0
+        self.running = False
+        self.halted = False  # diverged or time limit: no more integration
+        self.locked = False
+        self._cmd: tuple[int, tuple[float, float, float], float] | None = None
+        self._cmd_wall = 0.0
+        self._wait_since = 0.0  # wall time the current sample was published (lockstep)
+        self._run_since = 0.0  # wall time the mission started ...
+        self._k_run = 0  # ... at this sample
+        self._odom, self._internal, self._clock = Odometry(), InternalState(), ClockMsg()
+        self.pub_clock = self.create_publisher(ClockMsg, '/clock', qos.CLOCK)
+        self.pub_odom = self.create_publisher(Odometry, 'odom', qos.STATE)
+        self.pub_internal = self.create_publisher(InternalState, 'internal_state', qos.STATE)
+        self.create_subscription(ActuatorCommand, 'actuator_cmd', self._on_command, qos.COMMAND)
+        self.create_subscription(GuidanceStatus, 'guidance_status', self._on_status, qos.STATUS)
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.stats = TimerStats() if self.rtf > 0.0 else None
+        if self.rtf > 0.0:
+            self.create_timer(self.period / self.rtf, self._on_tick, clock=steady)
+        self.create_timer(min(0.1, p['idle_period']), self._on_watch, clock=steady)
+        self._idle_period = p['idle_period']
+        self._last_idle = -math.inf
+        self.publish_state()
+        mode = 'lockstep' if self.lockstep else 'real time'
+        pace = f'x{self.rtf:g}' if self.rtf > 0.0 else 'uncapped'
+        self.get_logger().info(
+            f'simulator up: scenario {self.sc.name} ({self.sc.info.model}), {mode}, {pace}, '
+            f'step {self.period:g} s x {self.sc.timing.substeps} RK4 substeps; waiting for a '
+            'mission')
+
+    # ------------------------------------------------------------------ publishing
+
+    def t_ns(self) -> int:
+        """Sim time of the current sample (ns)."""
+        return self.k * self.period_ns
+
+    def publish_state(self) -> None:
+        """Publish /clock, odom and internal_state of the current sample t_k."""
+        stamp = ns_to_stamp(self.t_ns())
+        x3 = planar_to_3d(self.x) if self.planar else self.x
+        self._clock.clock = stamp
+        self.pub_clock.publish(self._clock)
+        self.pub_odom.publish(odometry_from_state(x3, stamp, self.odom_frame, self.base_frame,
+                                                  self._odom))
+        self.pub_internal.publish(internal_state_from_state(x3, self.sc.vehicle, self.u4,
+                                                            stamp, self._internal))
+
+    # ------------------------------------------------------------------ stepping
+
+    def step(self, u: tuple[float, float, float], u4: float) -> None:
+        """Integrate one control period with (u, u4) held, then publish the new sample."""
+        x = self.loop.integrate(self.x, Command(u, u4, u, u))
+        self.u4 = u4
+        why = self._diverged(x)
+        if why:
+            self.halted = True
+            self.get_logger().error(
+                f'state {why} at t = {(self.k + 1) * self.period:.1f} s: integration stopped, '
+                'no more state is published')
+            return
+        self.x = x
+        self.k += 1
+        self._wait_since = time.monotonic()
+        self.publish_state()
+        if (self.k + 1) * self.period > self.sc.info.time_limit + 1e-9:
+            self.halted = True
+            self.get_logger().warning(
+                f'time limit {self.sc.info.time_limit:g} s reached: integration stopped')
+
+    def _diverged(self, x: tuple[float, ...]) -> str:
+        if not all(math.isfinite(c) for c in x):
+            return 'not finite'
+        if self.planar:
+            speed, rate = math.hypot(x[4], x[5]), abs(x[3])
+        else:
+            speed, rate = math.sqrt(x[10]**2 + x[11]**2 + x[12]**2), math.sqrt(
+                x[7]**2 + x[8]**2 + x[9]**2)
+        if speed > self.max_speed:
+            return f'diverged (speed {speed:.3g} m/s > max_speed {self.max_speed:g})'
+        if rate > self.max_rate:
+            return f'diverged (body rate {rate:.3g} rad/s > max_rate {self.max_rate:g})'
+        return ''
+
+    def locked_command(self) -> tuple[tuple[float, float, float], float]:
+        """Force that stops the movable mass relative to the hull within one period, no pump.
+
+        From r_P'' = Z + F u (thesis eqs. 3.18/3.27) with r_P'' = -r_P' / control_period.
+        """
+        x, veh = self.x, self.sc.vehicle
+        if self.planar:
+            _, _, _, w2, v1, v3, r1, r3, p1, p3, _ = x
+            d1 = p1 / veh.m_bar - v1 - r3 * w2  # eq. 2.38
+            d3 = p3 / veh.m_bar - v3 + r1 * w2  # eq. 2.39
+            (z1, z3), f = closed_form_fz_planar(x, veh)
+            u1, u3 = np.linalg.solve(np.array(f), [-d1 / self.period - z1,
+                                                   -d3 / self.period - z3])
+            return (float(u1), 0.0, float(u3)), 0.0
+        d = r_p_dot3d(x, veh)
+        z, f = closed_form_fz3d(x, veh)
+        rhs = [-di / self.period - zi for di, zi in zip(d, z, strict=True)]
+        u = np.linalg.solve(np.array(f), rhs)
+        return (float(u[0]), float(u[1]), float(u[2])), 0.0
+
+    def _lock(self, why: str) -> None:
+        if not self.locked:
+            self.locked = True
+            self.get_logger().error(
+                f'{why} at t = {self.k * self.period:.1f} s: actuators locked (shifter holds '
+                'the movable mass, pump stopped) until commands return')
+
+    def _unlock(self) -> None:
+        if self.locked:
+            self.locked = False
+            self.get_logger().info(f'actuator commands back at t = {self.k * self.period:.1f}'
+                                   ' s: actuators follow the controller again')
+
+    # ------------------------------------------------------------------ callbacks
+
+    def _on_command(self, msg: ActuatorCommand) -> None:
+        u, u4 = command_from_msg(msg)
+        stamp = stamp_to_ns(msg.header.stamp)
+        now = time.monotonic()
+        if not self.lockstep:
+            self._cmd, self._cmd_wall = (stamp, u, u4), now
+            return
+        if stamp != self.t_ns():
+            return  # for a past period (duplicate) or before the mission (idle)
+        self._cmd, self._cmd_wall = (stamp, u, u4), now
+        if self.running and not self.halted and self._behind():
+            self._unlock()
+            self.step(u, u4)
+
+    def _on_status(self, msg: GuidanceStatus) -> None:
+        active = msg.mission_state in _ACTIVE
+        if active and not self.running and not self.halted:
+            self.running = True
+            self._cmd = None
+            self._wait_since = self._run_since = time.monotonic()
+            self._k_run = self.k
+            self.get_logger().info(f'mission started at t = {self.k * self.period:.1f} s')
+            self.publish_state()
+        elif not active and self.running:
+            self.running = False
+            self.get_logger().info(
+                f'mission {"complete" if msg.mission_state == msg.STATE_COMPLETE else "ended"}'
+                f' at t = {self.k * self.period:.1f} s: holding here')
+
+    def _behind(self) -> bool:
+        """Whether the paced schedule (real_time_factor > 0) is due a step now."""
+        if self.rtf == 0.0:
+            return True
+        elapsed = time.monotonic() - self._run_since
+        return self.k < self._k_run + math.floor(elapsed * self.rtf / self.period + 1e-9)
+
+    def _on_tick(self) -> None:
+        """Wall timer at control_period / real_time_factor: real time, or paced lockstep.
+
+        Steps are scheduled on the wall time since the mission started (a late tick catches
+        up, at most MAX_CATCH_UP steps), so the achieved factor does not drift.
+        """
+        if self.stats is not None:
+            self.stats.tick()
+        for _ in range(MAX_CATCH_UP):
+            if not self.running or self.halted or not self._behind():
+                return
+            cmd = self._cmd
+            if self.lockstep:
+                if cmd is None or cmd[0] != self.t_ns():
+                    return
+                self._unlock()
+                self.step(cmd[1], cmd[2])
+                continue
+            now = time.monotonic()
+            if cmd is None or now - self._cmd_wall > self.command_timeout:
+                # before the first command of a mission the actuators hold silently
+                if now - self._run_since > self.command_timeout or cmd is not None:
+                    self._lock(f'no actuator command for {self.command_timeout:g} s')
+                self.step(*self.locked_command())
+                continue
+            self._unlock()
+            self.step(cmd[1], cmd[2])
+
+    def _on_watch(self) -> None:
+        """Steady 10 Hz watchdog: idle republishing, lockstep command timeout."""
+        now = time.monotonic()
+        if not self.running or self.halted:
+            if now - self._last_idle >= self._idle_period:
+                self._last_idle = now
+                self.publish_state()
+            return
+        waited = now - self._wait_since
+        if self.lockstep and not self.locked and RESEND_AFTER < waited < self.command_timeout:
+            self.publish_state()  # a reader that matched late missed it; duplicates are ignored
+            return
+        if self.lockstep and waited > (self.period if self.locked else self.command_timeout):
+            self._lock(f'no actuator command for period t = {self.k * self.period:.1f} s '
+                       f'within {self.command_timeout:g} s')
+            self.step(*self.locked_command())
+
+    def close(self) -> None:
+        """Log the timer statistics (used by bench/bench_graph.py)."""
+        if self.stats is not None:
+            print(f'[{self.get_fully_qualified_name()}] {self.stats.report("step timer")}',
+                  file=sys.stderr, flush=True)
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point of ``glider-simulator`` / ``ros2 run glider_ros simulator``."""
+    return run_node(SimulatorNode, 'glider-simulator', args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -1,0 +1,266 @@
+"""Message <-> model conversions: the only place where NED/FRD meets ENU/FLU.
+
+The model (``glider_ros.model``) works in the thesis frames: inertial NED, body FRD, unit
+quaternion body->inertial scalar first (docs/CONTRACT.md).  On topics, ``odom`` follows
+REP-103/105: pose in the world frame ``odom`` (ENU), child frame ``base_link`` (FLU), twist in
+the child frame.  ``glider_msgs`` internal state, command and set-point stay in body FRD.
+
+Every function here is pure (no node, no graph) and refuses non-finite numbers with
+:class:`ConversionError`.  Scalar float code on purpose: these run on every control period.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import PointStamped
+from glider_msgs.msg import ActuatorCommand, GlideSetpoint, InternalState
+from nav_msgs.msg import Odometry
+
+from glider_ros.model.dynamics import (
+    momentum_from_rate,
+    planar_from_state3d,
+    r_p_dot3d,
+    state3d_from_planar,
+)
+from glider_ros.model.guidance import GlideMode, Setpoint
+from glider_ros.model.params import Vehicle
+
+#: frame ids accepted for a target point
+TARGET_FRAME_ENU = 'odom'
+TARGET_FRAME_NED = 'odom_ned'
+#: frame id of the glider_msgs body-frame messages
+BODY_FRD_FRAME = 'base_link_frd'
+
+_S = math.sqrt(0.5)  # cos(45 deg): the ENU<-NED and FRD<-FLU rotations are 180 deg turns
+
+
+class ConversionError(ValueError):
+    """A message or value cannot be converted (non-finite, wrong frame, wrong size)."""
+
+
+def _finite(values: Sequence[float], what: str) -> None:
+    for value in values:
+        if not math.isfinite(value):
+            raise ConversionError(f'{what} is not finite: {tuple(values)}')
+
+
+# ---------------------------------------------------------------- time stamps
+
+def ns_to_stamp(t_ns: int) -> Time:
+    """Integer nanoseconds -> builtin_interfaces/Time."""
+    sec, nanosec = divmod(int(t_ns), 1_000_000_000)
+    return Time(sec=sec, nanosec=nanosec)
+
+
+def stamp_to_ns(stamp: Time) -> int:
+    """builtin_interfaces/Time -> integer nanoseconds."""
+    return stamp.sec * 1_000_000_000 + stamp.nanosec
+
+
+# ---------------------------------------------------------------- frames
+
+def ned_to_enu(p: Sequence[float]) -> tuple[float, float, float]:
+    """Point or vector NED -> ENU (m): (north, east, down) -> (east, north, up)."""
+    return (p[1], p[0], -p[2])
+
+
+def enu_to_ned(p: Sequence[float]) -> tuple[float, float, float]:
+    """Point or vector ENU -> NED (m); the map is its own inverse."""
+    return (p[1], p[0], -p[2])
+
+
+def frd_to_flu(v: Sequence[float]) -> tuple[float, float, float]:
+    """Body vector FRD -> FLU (forward, right, down) -> (forward, left, up)."""
+    return (v[0], -v[1], -v[2])
+
+
+def flu_to_frd(v: Sequence[float]) -> tuple[float, float, float]:
+    """Body vector FLU -> FRD; the map is its own inverse."""
+    return (v[0], -v[1], -v[2])
+
+
+def quat_ned_frd_to_enu_flu(q: Sequence[float]) -> tuple[float, float, float, float]:
+    """Attitude NED<-FRD (q0, q1, q2, q3 scalar first) -> ENU<-FLU (x, y, z, w) for ROS.
+
+    q_enu_flu = q_enu_ned * q_ned_frd * q_frd_flu, with q_enu_ned a half turn about
+    (1, 1, 0)/sqrt(2) and q_frd_flu a half turn about x.
+    """
+    a, b, c, d = q
+    return (_S * (b + c), _S * (b - c), _S * (a - d), _S * (a + d))
+
+
+def quat_enu_flu_to_ned_frd(x: float, y: float, z: float,
+                            w: float) -> tuple[float, float, float, float]:
+    """Attitude ENU<-FLU (ROS x, y, z, w) -> NED<-FRD (q0, q1, q2, q3 scalar first)."""
+    return (_S * (w + z), _S * (x + y), _S * (x - y), _S * (w - z))
+
+
+# ---------------------------------------------------------------- state vectors
+
+def odometry_from_state(x3: Sequence[float], stamp: Time, frame_id: str,
+                        child_frame_id: str, msg: Odometry | None = None) -> Odometry:
+    """3D state X3 (NED/FRD) -> nav_msgs/Odometry (pose ENU, twist FLU in the child frame).
+
+    Covariances stay zero (the simulator knows its state exactly).  Pass ``msg`` to reuse one.
+    """
+    _finite(x3[:13], 'state')
+    out = Odometry() if msg is None else msg
+    out.header.stamp = stamp
+    out.header.frame_id = frame_id
+    out.child_frame_id = child_frame_id
+    pos = out.pose.pose.position
+    pos.x, pos.y, pos.z = x3[1], x3[0], -x3[2]
+    ori = out.pose.pose.orientation
+    ori.x, ori.y, ori.z, ori.w = quat_ned_frd_to_enu_flu(x3[3:7])
+    ang = out.twist.twist.angular
+    ang.x, ang.y, ang.z = x3[7], -x3[8], -x3[9]
+    lin = out.twist.twist.linear
+    lin.x, lin.y, lin.z = x3[10], -x3[11], -x3[12]
+    return out
+
+
+def pose_twist_from_odometry(msg: Odometry) -> list[float]:
+    """nav_msgs/Odometry -> the first 13 elements of X3 (position, q, Omega, v in NED/FRD)."""
+    pos = msg.pose.pose.position
+    ori = msg.pose.pose.orientation
+    ang = msg.twist.twist.angular
+    lin = msg.twist.twist.linear
+    out = [pos.y, pos.x, -pos.z, *quat_enu_flu_to_ned_frd(ori.x, ori.y, ori.z, ori.w),
+           ang.x, -ang.y, -ang.z, lin.x, -lin.y, -lin.z]
+    _finite(out, 'odometry')
+    return out
+
+
+def internal_state_from_state(x3: Sequence[float], veh: Vehicle, m_b_dot: float, stamp: Time,
+                              msg: InternalState | None = None) -> InternalState:
+    """3D state X3 -> glider_msgs/InternalState (body FRD).
+
+    r_P_dot from P_P (thesis eq. 2.7), m_0 = m_h + m_w + m-bar + m_b - m (thesis eq. 2.2);
+    ``m_b_dot`` is the applied ballast rate (kg/s).
+    """
+    _finite(x3[7:20], 'internal state')
+    out = InternalState() if msg is None else msg
+    out.header.stamp = stamp
+    out.header.frame_id = BODY_FRD_FRAME
+    out.r_p.x, out.r_p.y, out.r_p.z = x3[13], x3[14], x3[15]
+    rd = out.r_p_dot
+    rd.x, rd.y, rd.z = r_p_dot3d(x3, veh)
+    out.m_b = x3[19]
+    out.m_b_dot = float(m_b_dot)
+    out.m_0 = veh.excess_mass(x3[19])
+    return out
+
+
+def state_from_messages(odom: Odometry, internal: InternalState, veh: Vehicle) -> list[float]:
+    """nav_msgs/Odometry + glider_msgs/InternalState -> 3D state X3 (NED/FRD).
+
+    P_P = m-bar (v + Omega x r_P + r_P_dot) (thesis eq. 2.7).
+    """
+    x3 = pose_twist_from_odometry(odom)
+    r, rd = internal.r_p, internal.r_p_dot
+    r_p = (r.x, r.y, r.z)
+    tail = [*r_p, *momentum_from_rate(x3[10:13], x3[7:10], r_p, (rd.x, rd.y, rd.z), veh.m_bar),
+            internal.m_b]
+    _finite(tail, 'internal state')
+    x3.extend(tail)
+    return x3
+
+
+def planar_to_3d(x2: Sequence[float]) -> tuple[float, ...]:
+    """Planar state X2 -> X3 in the vertical x-z plane (the model's embedding)."""
+    return state3d_from_planar(x2)
+
+
+def planar_from_3d(x3: Sequence[float]) -> tuple[float, ...]:
+    """X3 in the vertical x-z plane -> planar state X2 (pitch from the quaternion)."""
+    return planar_from_state3d(x3)
+
+
+# ---------------------------------------------------------------- command, set-point
+
+def command_to_msg(u: Sequence[float], u4: float, stamp: Time,
+                   msg: ActuatorCommand | None = None) -> ActuatorCommand:
+    """Control (u in N body FRD, u4 in kg/s) -> glider_msgs/ActuatorCommand.
+
+    ``u`` may have 2 elements (planar: u1, u3) or 3.
+    """
+    u3d = (u[0], 0.0, u[1]) if len(u) == 2 else (u[0], u[1], u[2])
+    _finite((*u3d, u4), 'actuator command')
+    out = ActuatorCommand() if msg is None else msg
+    out.header.stamp = stamp
+    out.header.frame_id = BODY_FRD_FRAME
+    out.u.x, out.u.y, out.u.z = float(u3d[0]), float(u3d[1]), float(u3d[2])
+    out.u4 = float(u4)
+    return out
+
+
+def command_from_msg(msg: ActuatorCommand) -> tuple[tuple[float, float, float], float]:
+    """glider_msgs/ActuatorCommand -> ((u1, u2, u3) N body FRD, u4 kg/s)."""
+    u = (msg.u.x, msg.u.y, msg.u.z)
+    _finite((*u, msg.u4), 'actuator command')
+    return u, msg.u4
+
+
+def setpoint_to_msg(sp: Setpoint, stamp: Time,
+                    msg: GlideSetpoint | None = None) -> GlideSetpoint:
+    """Model Setpoint -> glider_msgs/GlideSetpoint (angles rad, r_Pd m body FRD, m_bd kg)."""
+    _finite((sp.xi_d, *sp.r_p_d, sp.m_b_d, sp.psi_d, sp.heading_gain), 'set-point')
+    out = GlideSetpoint() if msg is None else msg
+    out.header.stamp = stamp
+    out.header.frame_id = BODY_FRD_FRAME
+    out.mode = int(sp.mode)
+    out.xi_d = float(sp.xi_d)
+    out.r_p_d.x, out.r_p_d.y, out.r_p_d.z = (float(v) for v in sp.r_p_d)
+    out.m_b_d = float(sp.m_b_d)
+    out.psi_d = float(sp.psi_d)
+    out.hold_heading = bool(sp.hold_heading)
+    out.heading_gain = float(sp.heading_gain)
+    return out
+
+
+def setpoint_from_msg(msg: GlideSetpoint) -> Setpoint:
+    """glider_msgs/GlideSetpoint -> model Setpoint; refuses an unknown mode or non-finite value."""
+    try:
+        mode = GlideMode(msg.mode)
+    except ValueError:
+        raise ConversionError(f'set-point mode {msg.mode} is not a GlideMode') from None
+    r = (msg.r_p_d.x, msg.r_p_d.y, msg.r_p_d.z)
+    _finite((msg.xi_d, *r, msg.m_b_d, msg.psi_d, msg.heading_gain), 'set-point')
+    return Setpoint(mode=mode, xi_d=msg.xi_d, r_p_d=r, m_b_d=msg.m_b_d, psi_d=msg.psi_d,
+                    hold_heading=msg.hold_heading, heading_gain=msg.heading_gain)
+
+
+# ---------------------------------------------------------------- targets
+
+def target_to_ned(msg: PointStamped, enu_frame: str = TARGET_FRAME_ENU,
+                  ned_frame: str = TARGET_FRAME_NED) -> tuple[float, float, float]:
+    """Target point in ``odom`` (ENU) or ``odom_ned`` (NED) -> NED (m).
+
+    Raises
+    ------
+    ConversionError
+        Non-finite coordinates or any other frame id (the message says which and why).
+    """
+    p = (msg.point.x, msg.point.y, msg.point.z)
+    if not all(math.isfinite(v) for v in p):
+        raise ConversionError(f'target {p} is not finite')
+    frame = msg.header.frame_id
+    if frame == ned_frame:
+        return p
+    if frame == enu_frame:
+        return enu_to_ned(p)
+    raise ConversionError(
+        f"target frame '{frame}' is not accepted: use '{enu_frame}' (ENU) or '{ned_frame}' (NED)")
+
+
+def target_point_enu(p_ned: Sequence[float], stamp: Time,
+                     frame_id: str = TARGET_FRAME_ENU) -> PointStamped:
+    """Target in NED (m) -> geometry_msgs/PointStamped in the ENU world frame."""
+    out = PointStamped()
+    out.header.stamp = stamp
+    out.header.frame_id = frame_id
+    out.point.x, out.point.y, out.point.z = ned_to_enu(p_ned)
+    return out

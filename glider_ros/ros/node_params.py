@@ -1,0 +1,307 @@
+"""ROS parameters of the glider nodes: declared from the model's dataclasses, read once.
+
+Every node gets the same files (``--params-file <vehicle>.yaml --params-file <scenario>.yaml``,
+docs/CONTRACT.md) and declares every key of every section (``vehicle.m``, ``timing.substeps``
+...) with a descriptor built from the field's metadata (description, unit, range), so one
+vehicle parameter set serves all nodes.  rclpy ignores keys nobody declares, so the overrides
+are compared with the declared names and any extra key refuses the start, as does a missing
+key, a wrong type (``1`` for a double) or a value the model's checks reject.  A refusal is one
+line on stderr naming the parameter and why, and exit status 2 (:func:`run_node`).
+
+Also here, shared by the three nodes: :class:`TimerStats` (timer jitter on wall time).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import sys
+import time
+import typing
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import rclpy
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.exceptions import InvalidParameterValueException, ParameterException
+from rclpy.executors import ExternalShutdownException
+from rclpy.experimental import EventsExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+from glider_ros.model.control import ControlConfig
+from glider_ros.model.guidance import GuidanceConfig
+from glider_ros.model.params import (
+    NON_NEGATIVE,
+    POSITIVE,
+    GliderConfigError,
+    Vehicle,
+    section_to_dataclass,
+)
+from glider_ros.model.scenario import (
+    InitialConfig,
+    Scenario,
+    ScenarioInfo,
+    ScheduleConfig,
+    TargetConfig,
+    TimingConfig,
+)
+
+#: sections of the parameter files -> the model dataclass each is read into
+SECTIONS: dict[str, type] = {
+    'scenario': ScenarioInfo,
+    'vehicle': Vehicle,
+    'control': ControlConfig,
+    'guidance': GuidanceConfig,
+    'timing': TimingConfig,
+    'initial': InitialConfig,
+    'target': TargetConfig,
+    'schedule': ScheduleConfig,
+}
+#: sections a scenario may leave out (a scenario has a target or a schedule)
+OPTIONAL_SECTIONS = frozenset({'initial', 'target', 'schedule'})
+#: parameters rclpy itself declares
+_BUILTIN = frozenset({'use_sim_time', 'start_type_description_service'})
+
+_TYPES = {
+    float: Parameter.Type.DOUBLE,
+    int: Parameter.Type.INTEGER,
+    bool: Parameter.Type.BOOL,
+    str: Parameter.Type.STRING,
+}
+_TYPE_WORDS = {
+    Parameter.Type.DOUBLE: 'a double (write 1.0, not 1)',
+    Parameter.Type.INTEGER: 'an integer',
+    Parameter.Type.BOOL: 'true or false',
+    Parameter.Type.STRING: 'a string',
+    Parameter.Type.DOUBLE_ARRAY: 'a list of doubles (write [1.0, 0.0], not [1, 0])',
+}
+
+
+@dataclasses.dataclass(frozen=True)
+class NodeParam:
+    """A node's own parameter (not from the model's sections).
+
+    ``low``/``high`` give a FloatingPointRange or IntegerRange (inclusive) when set.
+    """
+
+    name: str
+    default: Any
+    description: str
+    low: float | None = None
+    high: float | None = None
+    read_only: bool = True
+
+
+def _ros_type(annotation: Any) -> tuple[Parameter.Type, bool]:
+    """ROS parameter type of a dataclass field annotation, and whether it may be None."""
+    if annotation in _TYPES:
+        return _TYPES[annotation], False
+    origin = typing.get_origin(annotation)
+    args = typing.get_args(annotation)
+    if origin is tuple and all(a in (float, Ellipsis) for a in args):
+        return Parameter.Type.DOUBLE_ARRAY, False
+    if type(None) in args:
+        inner = [a for a in args if a is not type(None)]
+        return _ros_type(inner[0])[0], True
+    raise TypeError(f'no ROS parameter type for {annotation!r}')
+
+
+def _descriptor(name: str, ptype: Parameter.Type, description: str, read_only: bool,
+                low: float | None = None, high: float | None = None) -> ParameterDescriptor:
+    desc = ParameterDescriptor(name=name, type=ptype.value, description=description,
+                               read_only=read_only)
+    if low is not None or high is not None:
+        if ptype == Parameter.Type.INTEGER:
+            desc.integer_range = [IntegerRange(from_value=int(low if low is not None else
+                                                              -2**62),
+                                               to_value=int(high if high is not None else
+                                                            2**62), step=0)]
+        elif ptype in (Parameter.Type.DOUBLE, Parameter.Type.DOUBLE_ARRAY):
+            desc.floating_point_range = [FloatingPointRange(
+                from_value=float(-math.inf if low is None else low),
+                to_value=float(math.inf if high is None else high), step=0.0)]
+    return desc
+
+
+def _declare(node: Node, name: str, ptype: Parameter.Type, desc: ParameterDescriptor,
+             default: Any = None) -> Any:
+    """Declare one parameter and return its value (None: not given and no default)."""
+    try:
+        if default is None:
+            param = node.declare_parameter(name, ptype, desc)
+        else:
+            param = node.declare_parameter(name, default, desc)
+    except ParameterException as exc:
+        given = node._parameter_overrides.get(name)  # the overrides rclpy read
+        if given is not None and given.type_ != ptype:
+            raise GliderConfigError(
+                f'parameter {name}: expected {_TYPE_WORDS.get(ptype, ptype.name)}, got '
+                f'{given.type_.name.lower()} {given.value!r}') from None
+        if given is not None and isinstance(exc, InvalidParameterValueException):
+            raise GliderConfigError(f'parameter {name}: {given.value!r} is out of range '
+                                    f'({desc.description})') from None
+        raise GliderConfigError(f'parameter {name}: {exc}') from None
+    if param.type_ == Parameter.Type.NOT_SET:
+        return None
+    value = param.value
+    return list(value) if ptype == Parameter.Type.DOUBLE_ARRAY else value
+
+
+def declare_scenario(node: Node) -> Scenario:
+    """Declare every key of every config section and read them into a :class:`Scenario`.
+
+    Raises
+    ------
+    GliderConfigError
+        Missing or unknown key, wrong type, or a value the model refuses; the message names
+        the parameter.
+    """
+    overrides = set(node._parameter_overrides)  # private: see module docstring
+    sections: dict[str, dict[str, Any]] = {}
+    for section, cls in SECTIONS.items():
+        present = any(k.startswith(section + '.') for k in overrides)
+        if section in OPTIONAL_SECTIONS and not present:
+            continue
+        hints = typing.get_type_hints(cls)
+        values: dict[str, Any] = {}
+        for fld in dataclasses.fields(cls):
+            name = f'{section}.{fld.name}'
+            ptype, optional = _ros_type(hints[fld.name])
+            meta = fld.metadata
+            check = meta.get('check')
+            low = 0.0 if check in (POSITIVE, NON_NEGATIVE) else None
+            text = f"{meta.get('description', fld.name)} [{meta.get('unit', '-')}]"
+            if check == POSITIVE:
+                text += ' (> 0)'
+            desc = _descriptor(name, ptype, text, True, low)
+            has_default = fld.default is not dataclasses.MISSING
+            default = None
+            if has_default and fld.default is not None:
+                default = list(fld.default) if isinstance(fld.default, tuple) else fld.default
+            if name not in overrides and (optional or not has_default):
+                if not optional:
+                    raise GliderConfigError(
+                        f'parameter {name}: missing ({text}); give it in a --params-file')
+                continue
+            value = _declare(node, name, ptype, desc, default)
+            if value is not None:
+                values[fld.name] = value
+        sections[section] = values
+    src = f'node {node.get_fully_qualified_name()} parameters'
+    try:
+        return _scenario_from_sections(sections, src)
+    except GliderConfigError as exc:
+        raise GliderConfigError(str(exc).replace(f'{src}: ', 'parameter ', 1)) from None
+
+
+def _scenario_from_sections(s: dict[str, dict[str, Any]], src: str) -> Scenario:
+    def build(section: str) -> Any:
+        return section_to_dataclass(SECTIONS[section], s[section], src, section)
+
+    if ('target' in s) == ('schedule' in s):
+        raise GliderConfigError(f"{src}: give exactly one of the sections 'target' and "
+                                "'schedule'")
+    return Scenario(
+        info=build('scenario'), vehicle=build('vehicle'), control=build('control'),
+        guidance=build('guidance'), timing=build('timing'),
+        initial=build('initial') if 'initial' in s else InitialConfig(),
+        target=build('target') if 'target' in s else None,
+        schedule=build('schedule') if 'schedule' in s else None,
+        files=(Path(src), Path(src)),
+    )
+
+
+def declare_node_parameters(node: Node, params: Sequence[NodeParam]) -> dict[str, Any]:
+    """Declare a node's own parameters (with descriptors) and return their values by name.
+
+    Call it after :func:`declare_scenario`: it ends with :func:`check_unknown`, refusing any
+    override neither declared.
+    """
+    out: dict[str, Any] = {}
+    for p in params:
+        ptype = Parameter.Type.from_parameter_value(p.default)
+        desc = _descriptor(p.name, ptype, p.description, p.read_only, p.low, p.high)
+        value = _declare(node, p.name, ptype, desc, p.default)
+        if (p.low is not None and value < p.low) or (p.high is not None and value > p.high):
+            raise GliderConfigError(f'parameter {p.name}: {value} is outside '
+                                    f'[{p.low}, {p.high}] ({p.description})')
+        out[p.name] = value
+    check_unknown(node)
+    return out
+
+
+def check_unknown(node: Node) -> None:
+    """Refuse overrides that no declaration took (rclpy would silently ignore them)."""
+    declared = set(node._parameters)  # names declared on this node
+    unknown = sorted(set(node._parameter_overrides) - declared - _BUILTIN)
+    if unknown:
+        raise GliderConfigError(f'parameter {unknown[0]}: unknown key (no such parameter of '
+                                f'{node.get_name()}; check its spelling and section)')
+
+
+def run_node(factory: Callable[[], Node], prog: str, args: list[str] | None = None) -> int:
+    """The Jazzy main() idiom (STYLE.md item 11) with a one-line refusal of bad parameters.
+
+    Builds the node with ``factory`` after ``rclpy.init``; a :class:`GliderConfigError` during
+    construction prints ``<prog>: <why>`` on stderr and returns 2.  The node spins on the
+    events executor (rclpy.experimental) until Ctrl-C / SIGTERM / external shutdown.
+    """
+    rclpy.init(args=sys.argv if args is None else args)
+    node = None
+    try:
+        node = factory()
+    except GliderConfigError as exc:
+        print(f'{prog}: refusing to start: {exc}', file=sys.stderr)
+        rclpy.try_shutdown()
+        return 2
+    executor = EventsExecutor()
+    executor.add_node(node)
+    try:
+        # spin_once in a loop, not spin(): rclpy 7.1's EventsExecutor.spin() ignores SIGINT
+        # and polls its timers at ~12 % CPU; this loop lets the signal handler run and idles
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        close = getattr(node, 'close', None)
+        if close is not None:
+            close()
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+class TimerStats:
+    """Wall-clock (monotonic) intervals between a timer's callbacks, for the jitter report."""
+
+    def __init__(self) -> None:
+        self._last: float | None = None
+        self._n = 0
+        self._sum = 0.0
+        self._sum2 = 0.0
+        self._min = math.inf
+        self._max = 0.0
+
+    def tick(self) -> None:
+        """Record one callback."""
+        now = time.monotonic()
+        if self._last is not None:
+            dt = now - self._last
+            self._n += 1
+            self._sum += dt
+            self._sum2 += dt * dt
+            self._min = min(self._min, dt)
+            self._max = max(self._max, dt)
+        self._last = now
+
+    def report(self, what: str) -> str:
+        """One line ``<what> intervals: n=.. mean=.. std=.. min=.. max=..`` (wall s)."""
+        n = max(self._n, 1)
+        mean = self._sum / n
+        std = math.sqrt(max(self._sum2 / n - mean * mean, 0.0))
+        return (f'{what} intervals: n={self._n} mean={mean:.6f} std={std:.6f} '
+                f'min={self._min:.6f} max={self._max:.6f}')

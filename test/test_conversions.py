@@ -1,0 +1,137 @@
+"""glider_ros.ros.conversions: frames, round trips, refusals (no ROS graph)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from geometry_msgs.msg import PointStamped
+from glider_msgs.msg import GlideSetpoint
+
+from glider_ros.model.frames import quat_from_euler, rotation_matrix
+from glider_ros.model.guidance import GlideMode, Setpoint
+from glider_ros.model.params import load_vehicle
+from glider_ros.model.scenario import config_dir
+from glider_ros.ros import conversions as c
+
+RNG = np.random.default_rng(7)
+VEH = load_vehicle(config_dir() / 'slocum_3d.yaml')
+STAMP = c.ns_to_stamp(1_234_567_890_123)
+
+
+def _random_state() -> list[float]:
+    q = RNG.normal(size=4)
+    q /= np.linalg.norm(q)
+    return [*RNG.normal(scale=100.0, size=3), *q, *RNG.normal(scale=0.1, size=3),
+            *RNG.normal(scale=0.5, size=3), *RNG.normal(scale=0.05, size=3),
+            *RNG.normal(scale=3.0, size=3), float(RNG.uniform(0.5, 2.0))]
+
+
+def _flu_to_enu_matrix(x: float, y: float, z: float, w: float) -> np.ndarray:
+    return rotation_matrix((w, x, y, z))  # same Hamilton convention, scalar first
+
+
+def test_stamp_round_trip() -> None:
+    assert c.stamp_to_ns(STAMP) == 1_234_567_890_123
+    assert (STAMP.sec, STAMP.nanosec) == (1234, 567_890_123)
+
+
+def test_heading_north_is_enu_yaw_90() -> None:
+    """Level, facing north (NED identity) = REP-103 yaw +90 deg about ENU z."""
+    x, y, z, w = c.quat_ned_frd_to_enu_flu((1.0, 0.0, 0.0, 0.0))
+    assert (x, y) == (0.0, 0.0)
+    assert math.isclose(2.0 * math.atan2(z, w), math.pi / 2, abs_tol=1e-15)
+
+
+@pytest.mark.parametrize('euler', [(0.3, -0.4, 0.2), (2.9, 0.6, -1.0), (-1.2, -1.4, 3.0)])
+def test_quaternion_is_the_frame_change(euler: tuple[float, float, float]) -> None:
+    """R_enu_flu = T R_ned_frd S with T: NED->ENU, S: FLU->FRD."""
+    q = quat_from_euler(*euler)
+    t = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
+    s = np.diag([1.0, -1.0, -1.0])
+    expected = t @ rotation_matrix(q) @ s
+    got = _flu_to_enu_matrix(*c.quat_ned_frd_to_enu_flu(q))
+    np.testing.assert_allclose(got, expected, atol=1e-15)
+
+
+def test_odometry_frames_and_vectors() -> None:
+    x3 = _random_state()
+    odom = c.odometry_from_state(x3, STAMP, 'world', 'hull')
+    assert (odom.header.frame_id, odom.child_frame_id) == ('world', 'hull')
+    p = odom.pose.pose.position
+    assert (p.x, p.y, p.z) == (x3[1], x3[0], -x3[2])
+    lin = odom.twist.twist.linear
+    assert (lin.x, lin.y, lin.z) == (x3[10], -x3[11], -x3[12])
+    # world velocity from the message equals R v of the model, in ENU
+    o = odom.pose.pose.orientation
+    v_enu = _flu_to_enu_matrix(o.x, o.y, o.z, o.w) @ [lin.x, lin.y, lin.z]
+    v_ned = rotation_matrix(x3[3:7]) @ x3[10:13]
+    np.testing.assert_allclose(v_enu, c.ned_to_enu(v_ned), atol=1e-14)
+
+
+@pytest.mark.parametrize('seed', range(5))
+def test_state_round_trip(seed: int) -> None:
+    del seed
+    x3 = _random_state()
+    odom = c.odometry_from_state(x3, STAMP, 'odom', 'base_link')
+    internal = c.internal_state_from_state(x3, VEH, 0.01, STAMP)
+    assert internal.header.frame_id == 'base_link_frd'
+    assert math.isclose(internal.m_0, VEH.m_h + VEH.m_bar + x3[19] - VEH.m, abs_tol=1e-15)
+    back = c.state_from_messages(odom, internal, VEH)
+    np.testing.assert_allclose(back, x3, rtol=1e-14, atol=1e-15)
+
+
+def test_planar_round_trip() -> None:
+    x2 = (12.0, 34.0, -0.5, 0.01, 0.3, 0.02, 0.02, 0.04, 0.7, 0.05, 1.3)
+    x3 = c.planar_to_3d(x2)
+    odom = c.odometry_from_state(x3, STAMP, 'odom', 'base_link')
+    internal = c.internal_state_from_state(x3, VEH, 0.0, STAMP)
+    back = c.planar_from_3d(c.state_from_messages(odom, internal, VEH))
+    np.testing.assert_allclose(back, x2, rtol=1e-14, atol=1e-15)
+
+
+def test_command_round_trip() -> None:
+    msg = c.command_to_msg((0.1, -0.2, 0.3), -0.004, STAMP)
+    assert c.command_from_msg(msg) == ((0.1, -0.2, 0.3), -0.004)
+    planar = c.command_to_msg((0.1, 0.3), 0.0, STAMP)
+    assert (planar.u.x, planar.u.y, planar.u.z) == (0.1, 0.0, 0.3)
+    with pytest.raises(c.ConversionError, match='not finite'):
+        c.command_to_msg((math.nan, 0.0, 0.0), 0.0, STAMP)
+
+
+def test_setpoint_round_trip() -> None:
+    sp = Setpoint(GlideMode.TURN, -0.52, (0.01, 0.002, 0.04), 0.4, 1.2, True, 0.02)
+    assert c.setpoint_from_msg(c.setpoint_to_msg(sp, STAMP)) == sp
+    bad = c.setpoint_to_msg(sp, STAMP)
+    bad.mode = 9
+    with pytest.raises(c.ConversionError, match='mode 9'):
+        c.setpoint_from_msg(bad)
+    inf = GlideSetpoint(mode=1, xi_d=math.inf)
+    with pytest.raises(c.ConversionError, match='not finite'):
+        c.setpoint_from_msg(inf)
+
+
+def _target(frame: str, x: float, y: float, z: float) -> PointStamped:
+    msg = PointStamped()
+    msg.header.frame_id = frame
+    msg.point.x, msg.point.y, msg.point.z = x, y, z
+    return msg
+
+
+def test_targets() -> None:
+    assert c.target_to_ned(_target('odom_ned', 500.0, 60.0, 0.0)) == (500.0, 60.0, 0.0)
+    assert c.target_to_ned(_target('odom', 60.0, 500.0, -100.0)) == (500.0, 60.0, 100.0)
+    back = c.target_point_enu((500.0, 60.0, 100.0), STAMP)
+    assert (back.point.x, back.point.y, back.point.z) == (60.0, 500.0, -100.0)
+    with pytest.raises(c.ConversionError, match="frame 'map' is not accepted"):
+        c.target_to_ned(_target('map', 1.0, 2.0, 3.0))
+    with pytest.raises(c.ConversionError, match='not finite'):
+        c.target_to_ned(_target('odom', math.nan, 2.0, 3.0))
+
+
+def test_non_finite_state_refused() -> None:
+    x3 = _random_state()
+    x3[11] = math.inf
+    with pytest.raises(c.ConversionError, match='state is not finite'):
+        c.odometry_from_state(x3, STAMP, 'odom', 'base_link')

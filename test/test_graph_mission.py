@@ -1,0 +1,38 @@
+"""Whole graph in lockstep (glider-mission, real processes and DDS) vs the headless loop."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from glider_ros.model.scenario import load_scenario
+from glider_ros.model.simulate import build_mission
+
+MISSION = [sys.executable, '-m', 'glider_ros.cli.mission']
+TOL_M = 0.05  # issue 5: closest approach and surfacing point within 0.05 m of headless
+
+
+@pytest.mark.parametrize('scenario', ['target_700_100_2d', 'aligned_3d'])
+def test_lockstep_graph_matches_headless(scenario: str, ros_env: dict[str, str],
+                                         tmp_path: Path) -> None:
+    headless = build_mission(load_scenario(scenario)).run().metrics
+    out = subprocess.run([*MISSION, scenario, '--json', '--no-record', '--logs',
+                          str(tmp_path), '--wall-limit', '600'],
+                         env=ros_env, capture_output=True, text=True, timeout=700)
+    assert out.returncode == 0, out.stderr + ''.join(
+        p.read_text() for p in tmp_path.glob('*.log'))
+    doc = json.loads(out.stdout)
+    assert doc['stopped_by'] == 'complete'
+    assert doc['exit_codes'] == {'guidance': 0, 'controller': 0, 'simulator': 0}
+    assert doc['samples'] == doc['samples_expected']  # the runner lost no sample
+    graph = doc['metrics']
+    assert graph['complete'] and headless['complete']
+    for key in ('closest_approach_point_ned', 'surfacing_point_ned'):
+        np.testing.assert_allclose(graph[key], headless[key], atol=TOL_M, err_msg=key)
+    assert abs(graph['closest_approach_m'] - headless['closest_approach_m']) < TOL_M
+    assert abs(graph['mission_time_s'] - headless['mission_time_s']) < 1e-6

@@ -1,0 +1,184 @@
+"""Targets through the real graph: topic and service, refusals, re-targeting, controller loss."""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
+
+import pytest
+import rclpy
+from geometry_msgs.msg import PointStamped
+from glider_msgs.msg import GuidanceStatus
+from glider_msgs.srv import SetTarget
+from nav_msgs.msg import Odometry
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+
+from glider_ros.model.scenario import config_dir
+from glider_ros.ros import qos
+
+VEHICLE = config_dir() / 'slocum_3d.yaml'
+SCENARIO = config_dir() / 'scenarios' / 'aligned_3d.yaml'
+UP_S = 90.0  # wall s for the nodes to come up on a loaded 2-core machine
+
+
+def _cmd(node: str, *params: str) -> list[str]:
+    return [sys.executable, '-m', f'glider_ros.nodes.{node}', '--ros-args', '-r',
+            '__ns:=/glider', '--params-file', str(VEHICLE), '--params-file', str(SCENARIO),
+            '-p', 'lockstep:=true', *[f'{p}' for q in params for p in ('-p', q)]]
+
+
+@dataclass
+class Client:
+    """A test node in its own context on the leased domain."""
+
+    context: Context
+    node: Node
+    executor: SingleThreadedExecutor
+    status: list[GuidanceStatus] = field(default_factory=list)
+    odom_t: list[float] = field(default_factory=list)
+
+    def spin_until(self, cond: Callable[[], bool], timeout: float, what: str) -> None:
+        deadline = time.monotonic() + timeout
+        while not cond():
+            if time.monotonic() > deadline:
+                pytest.fail(f'timed out waiting for {what}')
+            self.executor.spin_once(timeout_sec=0.05)
+
+    def call(self, frame: str, x: float, y: float, z: float) -> SetTarget.Response:
+        req = SetTarget.Request()
+        req.target = _point(frame, x, y, z)
+        future = self.cli.call_async(req)
+        self.spin_until(future.done, 10.0, 'the set_target response')
+        return future.result()
+
+
+def _point(frame: str, x: float, y: float, z: float) -> PointStamped:
+    msg = PointStamped()
+    msg.header.frame_id = frame
+    msg.point.x, msg.point.y, msg.point.z = x, y, z
+    return msg
+
+
+@pytest.fixture
+def client(ros_env: dict[str, str], monkeypatch: pytest.MonkeyPatch) -> Iterator[Client]:
+    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    context = Context()
+    rclpy.init(context=context, domain_id=int(ros_env['ROS_DOMAIN_ID']))
+    node = rclpy.create_node('test_client', namespace='/glider', context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    c = Client(context, node, executor)
+    c.cli = node.create_client(SetTarget, 'set_target')
+    c.pub = node.create_publisher(PointStamped, 'target', qos.TARGET)
+    node.create_subscription(GuidanceStatus, 'guidance_status', c.status.append, qos.STATUS)
+    node.create_subscription(Odometry, 'odom', lambda m: c.odom_t.append(
+        m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec), qos.STATE)
+    yield c
+    executor.shutdown()
+    node.destroy_node()
+    rclpy.try_shutdown(context=context)
+
+
+def _start_graph(node_process: Callable[..., object], client: Client, rtf: str,
+                 *sim_params: str) -> dict:
+    procs = {
+        'simulator': node_process(_cmd('simulator', f'real_time_factor:={rtf}', *sim_params),
+                                  name='simulator'),
+        'controller': node_process(_cmd('controller', 'use_sim_time:=true'), name='controller'),
+        'guidance': node_process(_cmd('guidance', 'use_sim_time:=true'), name='guidance'),
+    }
+    n = client.node
+    client.spin_until(lambda: client.cli.service_is_ready() and bool(client.status)
+                      and client.status[-1].message.startswith('idle: glider position')
+                      and n.count_publishers('/glider/actuator_cmd') == 1, UP_S, 'the graph')
+    return procs
+
+
+def _target_enu(st: GuidanceStatus) -> tuple[float, float, float]:
+    return (st.target.point.x, st.target.point.y, st.target.point.z)
+
+
+def test_topic_target_refusals_and_retarget(node_process: Callable[..., object],
+                                            client: Client) -> None:
+    procs = _start_graph(node_process, client, '20.0')  # paced lockstep: a mission in flight
+    # refused before any mission: each with its reason, nothing starts
+    for frame, p, reason in [
+        ('map', (1.0, 2.0, 0.0), "frame 'map' is not accepted"),
+        ('odom_ned', (math.nan, 2.0, 0.0), 'not finite'),
+        ('odom_ned', (5000.0, 0.0, 0.0), 'outside operating_radius 2000 m'),
+        ('odom_ned', (500.0, 60.0, 150.0), 'depth 150 m is outside [0, 100] m'),
+    ]:
+        answer = client.call(frame, *p)
+        assert not answer.accepted
+        assert reason in answer.message
+    assert client.status[-1].mission_state == GuidanceStatus.STATE_IDLE
+
+    # a target on the topic (ENU) starts the mission
+    client.pub.publish(_point('odom', 60.0, 500.0, 0.0))
+    client.spin_until(lambda: client.status[-1].mission_state == GuidanceStatus.STATE_TRANSIT,
+                      10.0, 'the mission to start')
+    assert _target_enu(client.status[-1]) == (60.0, 500.0, 0.0)
+    client.spin_until(lambda: bool(client.odom_t) and client.odom_t[-1] > 20.0, 30.0,
+                      'sim time to advance')
+
+    # refusals mid-mission: service says why, topic logs one error, mission untouched
+    t_before = client.odom_t[-1]
+    answer = client.call('base_link', 1.0, 1.0, 0.0)
+    assert not answer.accepted and "frame 'base_link'" in answer.message
+    client.pub.publish(_point('odom', math.inf, 0.0, 0.0))
+    procs['guidance'].wait_for_output('target refused: target (inf, 0.0, 0.0) is not finite',
+                                      10.0)
+    client.spin_until(lambda: client.odom_t[-1] > t_before + 10.0, 30.0, 'the mission to go on')
+    last = client.status[-1]
+    assert last.mission_state == GuidanceStatus.STATE_TRANSIT
+    assert _target_enu(last) == (60.0, 500.0, 0.0)
+    assert procs['guidance'].output().count('target refused: target (inf') == 1
+
+    # re-targeting by the service re-plans from where the glider is
+    answer = client.call('odom_ned', 400.0, 100.0, 0.0)
+    assert answer.accepted and 're-planned' in answer.message
+    client.spin_until(lambda: _target_enu(client.status[-1]) == (100.0, 400.0, -0.0),
+                      10.0, 'the new target in the status')
+    assert client.status[-1].mission_state == GuidanceStatus.STATE_TRANSIT
+    for name, proc in procs.items():
+        assert proc.proc.poll() is None, f'{name} died'
+
+
+def test_controller_killed_mid_mission(node_process: Callable[..., object],
+                                       client: Client) -> None:
+    procs = _start_graph(node_process, client, '0.0')  # uncapped lockstep
+    assert client.call('odom_ned', 500.0, 60.0, 0.0).accepted
+    client.spin_until(lambda: bool(client.odom_t) and client.odom_t[-1] > 100.0, 60.0,
+                      'sim time to pass 100 s')
+    procs['controller'].proc.kill()
+    procs['controller'].proc.wait(10.0)
+    procs['simulator'].wait_for_output('actuators locked', 10.0)
+    procs['guidance'].wait_for_output('controller lost', 10.0)
+    # the simulator goes on (locked actuators, wall speed) and the run stops cleanly
+    t_locked = client.odom_t[-1]
+    client.spin_until(lambda: client.odom_t[-1] > t_locked + 1.0, 10.0,
+                      'the simulator to keep stepping')
+    assert procs['simulator'].output().count('actuators locked') == 1
+    for name in ('simulator', 'guidance'):
+        assert procs[name].proc.poll() is None, f'{name} died'
+        assert procs[name].stop() == 0, procs[name].output()
+
+
+def test_divergence_stops_integration(node_process: Callable[..., object],
+                                      client: Client) -> None:
+    """A state outside max_speed is reported once and nothing further is integrated."""
+    procs = _start_graph(node_process, client, '0.0', 'max_speed:=0.35')
+    assert client.call('odom_ned', 500.0, 60.0, 0.0).accepted
+    procs['simulator'].wait_for_output('integration stopped', 30.0)
+    log = procs['simulator'].output()
+    assert log.count('diverged (speed') == 1 and 'max_speed 0.35' in log
+    n = len(client.odom_t)
+    client.spin_until(lambda: len(client.odom_t) >= n + 3, 10.0, 'the held state')
+    held = client.odom_t[n:]
+    assert max(held) == min(held)  # republished, not integrated
+    assert procs['simulator'].proc.poll() is None

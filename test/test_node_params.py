@@ -1,0 +1,42 @@
+"""Nodes refuse to start on a bad parameter file, with one line naming the parameter."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from glider_ros.model.scenario import config_dir
+
+VEHICLE = config_dir() / 'slocum_3d.yaml'
+SCENARIO = config_dir() / 'scenarios' / 'aligned_3d.yaml'
+
+
+def _override(tmp_path: Path, body: str) -> Path:
+    path = tmp_path / 'bad.yaml'
+    path.write_text('/**:\n  ros__parameters:\n' + body)
+    return path
+
+
+@pytest.mark.parametrize(('node', 'body', 'expected'), [
+    ('simulator', '    vehicle:\n      m: 50\n',
+     'parameter vehicle.m: expected a double (write 1.0, not 1), got integer 50'),
+    ('controller', '    control:\n      K_pz: 0.1\n', 'parameter control.K_pz: unknown key'),
+    ('guidance', '    guidance:\n      d_max: -3.0\n', 'parameter guidance.d_max: -3.0 is out'),
+    ('simulator', '    timing:\n      guidance_period: 0.25\n',
+     'timing.guidance_period (0.25 s) must be an integer multiple of control_period'),
+])
+def test_bad_parameter_refuses_start(node: str, body: str, expected: str, tmp_path: Path,
+                                     ros_env: dict[str, str]) -> None:
+    bad = _override(tmp_path, body)
+    out = subprocess.run(
+        [sys.executable, '-m', f'glider_ros.nodes.{node}', '--ros-args', '--params-file',
+         str(VEHICLE), '--params-file', str(SCENARIO), '--params-file', str(bad)],
+        env=ros_env, capture_output=True, text=True, timeout=120)
+    assert out.returncode == 2
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1, out.stderr
+    assert lines[0].startswith(f'glider-{node}: refusing to start: ')
+    assert expected in lines[0]
