@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import signal
 import sys
 import time
 import typing
@@ -29,6 +30,7 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.signals import SignalHandlerOptions
 
 from glider_ros.model.control import ControlConfig
 from glider_ros.model.guidance import GuidanceConfig
@@ -246,9 +248,21 @@ def run_node(factory: Callable[[], Node], prog: str, args: list[str] | None = No
 
     Builds the node with ``factory`` after ``rclpy.init``; a :class:`GliderConfigError` during
     construction prints ``<prog>: <why>`` on stderr and returns 2.  The node spins on the
-    events executor (rclpy.experimental) until Ctrl-C / SIGTERM / external shutdown.
+    events executor (rclpy.experimental) until SIGINT / SIGTERM / external shutdown, then
+    cleans up and returns 0.  The first signal only sets a flag and later ones are ignored:
+    ``ros2 launch`` forwards Ctrl-C to nodes that already got it from the terminal, and a
+    second KeyboardInterrupt inside the clean-up would cut it short with a traceback.
     """
-    rclpy.init(args=sys.argv if args is None else args)
+    rclpy.init(args=sys.argv if args is None else args,
+               signal_handler_options=SignalHandlerOptions.NO)
+    stop: list[int] = []
+
+    def on_signal(signum: int, _frame: object) -> None:
+        stop.append(signum)
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, on_signal)
     node = None
     try:
         node = factory()
@@ -259,11 +273,11 @@ def run_node(factory: Callable[[], Node], prog: str, args: list[str] | None = No
     executor = EventsExecutor()
     executor.add_node(node)
     try:
-        # spin_once in a loop, not spin(): rclpy 7.1's EventsExecutor.spin() ignores SIGINT
-        # and polls its timers at ~12 % CPU; this loop lets the signal handler run and idles
-        while rclpy.ok():
+        # spin_once in a loop, not spin(): rclpy 7.1's EventsExecutor.spin() ignores signals
+        # and polls its timers at ~12 % CPU; this loop sees the flag and idles
+        while rclpy.ok() and not stop:
             executor.spin_once(timeout_sec=0.1)
-    except (KeyboardInterrupt, ExternalShutdownException):
+    except ExternalShutdownException:
         pass
     finally:
         close = getattr(node, 'close', None)

@@ -3,10 +3,10 @@
 - Streams that a recorder or the lockstep barrier must not lose (state, command, set-point
   updates) are reliable keep-last with a depth of several periods: a reader that falls a
   few periods behind still gets every sample, a dead reader never blocks the writer.
-- Mission data a late joiner needs are transient-local ("latched"): the mission status
-  depth 1, the set-point depth 10 (see SETPOINT).
-- ``/clock`` is what rclpy's TimeSource subscribes with: best effort, keep-last 1. The
-  publisher is reliable, which is compatible with a best-effort reader.
+- Mission data a late joiner needs are transient-local ("latched"): the mission status and
+  the set-point, depth 10 (see STATUS, SETPOINT).
+- ``/clock``: rclpy's TimeSource subscribes best effort, keep-last 1; the publisher is
+  reliable with a deep history, compatible with it and lossless for a reliable recorder.
 """
 
 from rclpy.qos import (
@@ -30,8 +30,10 @@ COMMAND = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=STREAM_DEPTH,
                      reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.VOLATILE)
 
-#: guidance_status: latched, so a node started late gets the current mission state
-STATUS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+#: guidance_status: latched, so a node started late gets the current mission state (the last
+#: of up to 10 samples); the history lets a recorder reading slower than guidance writes
+#: (lockstep) still get every one
+STATUS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                     reliability=ReliabilityPolicy.RELIABLE,
                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
@@ -47,7 +49,8 @@ TARGET = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                     reliability=ReliabilityPolicy.RELIABLE,
                     durability=DurabilityPolicy.VOLATILE)
 
-#: /clock as published by the simulator (rclpy's TimeSource reads best effort depth 1)
-CLOCK = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+#: /clock as published by the simulator (rclpy's TimeSource reads best effort depth 1; the
+#: writer's history is for a reliable reader such as the recorder)
+CLOCK = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=STREAM_DEPTH,
                    reliability=ReliabilityPolicy.RELIABLE,
                    durability=DurabilityPolicy.VOLATILE)
