@@ -58,7 +58,9 @@ def main() -> int:
     with DomainLease() as lease:
         env = lease.env
         if not args.skip_lockstep:
-            for label, extra in (('with recorder', ()), ('no recorder', ('--no-record',))):
+            runs = tempfile.mkdtemp(prefix='bench-graph-runs-')
+            for label, extra in (('with recorder', ('--runs', runs, '--no-analyze')),
+                                 ('no recorder', ('--no-record',))):
                 doc, _ = mission(env, *extra)
                 rtf = doc['real_time_factor']
                 print(f'lockstep {SCENARIO} ({label}): sim {doc["metrics"]["sim_time_s"]:.0f} s '

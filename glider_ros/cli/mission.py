@@ -23,6 +23,7 @@ import math
 import os
 import shutil
 import signal
+import subprocess
 import sys
 import tempfile
 import time
@@ -98,9 +99,43 @@ def recorder_available() -> bool:
     return importlib.util.find_spec('glider_ros.nodes.recorder') is not None
 
 
-def start_recorder(bag: Path, env: dict[str, str], log: Path) -> Any:
+def recorder_custom_data(sc: Scenario) -> list[str]:
+    """``key=value`` strings the bag carries for glider-analyze (metadata.yaml custom_data)."""
+    g = sc.guidance
+    return [f'scenario={sc.name}', f'model={sc.info.model}', f'd_min={g.d_min!r}',
+            f'd_max={g.d_max!r}', f'surface_depth={g.surface_depth!r}']
+
+
+def start_recorder(bag: Path, sc: Scenario, env: dict[str, str], log: Path) -> Any:
     """Start ``glider-recorder <bag>`` (all topics) in its own process group."""
-    return start_process([*executable('recorder'), str(bag)], env, log=log)
+    custom = ','.join(f"'{kv}'" for kv in recorder_custom_data(sc))
+    return start_process([*executable('recorder'), str(bag), '--ros-args', '-p',
+                          f'custom_data:=[{custom}]'], env, log=log)
+
+
+def new_run_dir(runs: Path, sc: Scenario) -> Path:
+    """``runs/<YYYYmmdd-HHMMSS>-<scenario>/`` (a suffix if two runs start in one second),
+    holding copies of the two parameter files the nodes were started with."""
+    stamp = datetime.datetime.now().strftime('%Y%m%d-%H%M%S')
+    run_dir = runs / f'{stamp}-{sc.name}'
+    n = 1
+    while run_dir.exists():
+        n += 1
+        run_dir = runs / f'{stamp}-{sc.name}-{n}'
+    run_dir.mkdir(parents=True)
+    vehicle_file, scenario_file = sc.files
+    shutil.copy2(vehicle_file, run_dir / 'vehicle.yaml')
+    shutil.copy2(scenario_file, run_dir / 'scenario.yaml')
+    return run_dir
+
+
+def analyze(bag: Path, out: Path, env: dict[str, str]) -> list[Path]:
+    """Run ``glider-analyze`` on the recorded bag; return the files it wrote."""
+    done = subprocess.run([*executable('analyze'), str(bag), '--out', str(out)], env=env,
+                          capture_output=True, text=True)
+    if done.returncode != 0:
+        raise RuntimeError(f'glider-analyze failed on {bag}:\n{done.stderr.strip()}')
+    return [Path(line) for line in done.stdout.split('\n') if line.strip()]
 
 
 class MissionWatch(Node):
@@ -296,12 +331,9 @@ def run(sc: Scenario, *, lockstep: bool, rtf: float, namespace: str, record: boo
     stopped_by = 'complete'
     t_wall0 = time.monotonic()
     try:
-        if record and recorder_available():
-            if bag is None:
-                stamp = datetime.datetime.now().strftime('%Y%m%d-%H%M%S')
-                bag = Path('runs') / f'{sc.name}_{stamp}'
+        if record and bag is not None and recorder_available():
             bag.parent.mkdir(parents=True, exist_ok=True)
-            procs['recorder'] = start_recorder(bag, env, log_dir / 'recorder.log')
+            procs['recorder'] = start_recorder(bag, sc, env, log_dir / 'recorder.log')
         for name in NODES:
             procs[name] = start_process(node_command(name, sc, namespace, lockstep, rtf), env,
                                         log=log_dir / f'{name}.log')
@@ -439,11 +471,19 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--real-time', action='store_true',
                     help='nodes on their timers (not lockstep), paced at --rtf')
     ap.add_argument('--namespace', default='/glider', help='node namespace (default /glider)')
-    ap.add_argument('--no-record', action='store_true', help='do not start the bag recorder')
-    ap.add_argument('--bag', type=Path, help='bag directory (default runs/<scenario>_<time>)')
+    ap.add_argument('--no-record', action='store_true',
+                    help='no run directory, no bag, no figures (just the summary)')
+    ap.add_argument('--runs', type=Path, default=Path('runs'),
+                    help='where run directories go (default ./runs): '
+                         '<runs>/<YYYYmmdd-HHMMSS>-<scenario>/ with bag/, the two parameter '
+                         'files, summary.json, logs/ and analysis/ (figures, metrics.json)')
+    ap.add_argument('--no-analyze', action='store_true',
+                    help='record the bag but do not draw the figures')
     ap.add_argument('--wall-limit', type=float, default=900.0,
                     help='stop after this many wall seconds (default 900)')
-    ap.add_argument('--logs', type=Path, help='directory for the node logs (default: temp)')
+    ap.add_argument('--logs', type=Path,
+                    help='directory for the node logs (default: <run>/logs, or a temp dir '
+                         'with --no-record)')
     args = ap.parse_args(argv)
     try:
         sc = load_scenario(args.scenario)
@@ -454,16 +494,33 @@ def main(argv: list[str] | None = None) -> int:
     if rtf < 0.0 or (args.real_time and rtf == 0.0):
         print('glider-mission: --rtf must be > 0 (or 0 in lockstep)', file=sys.stderr)
         return 2
-    log_dir = args.logs or Path(tempfile.mkdtemp(prefix='glider-mission-'))
+    record = not args.no_record and recorder_available()
+    run_dir = new_run_dir(args.runs, sc) if record else None
+    log_dir = args.logs or (run_dir / 'logs' if run_dir else
+                            Path(tempfile.mkdtemp(prefix='glider-mission-')))
     log_dir.mkdir(parents=True, exist_ok=True)
+    bag = run_dir / 'bag' if run_dir else None
     try:
         summary = run(sc, lockstep=not args.real_time, rtf=rtf, namespace=args.namespace,
-                      record=not args.no_record, bag=args.bag, progress=not args.json,
+                      record=record, bag=bag, progress=not args.json,
                       wall_limit=args.wall_limit, log_dir=log_dir)
     except RuntimeError as exc:
         print(f'glider-mission: {exc}\n(node logs in {log_dir})', file=sys.stderr)
         return 1
     summary['logs'] = str(log_dir)
+    summary['run_dir'] = str(run_dir) if run_dir else None
+    figures: list[Path] = []
+    if run_dir is not None:
+        (run_dir / 'summary.json').write_text(
+            json.dumps(_jsonable(summary), indent=2, default=str) + '\n')
+        if summary['bag'] and not args.no_analyze:
+            if not args.json:
+                print('analysing the bag ...', file=sys.stderr)
+            try:
+                figures = analyze(Path(summary['bag']), run_dir / 'analysis', dict(os.environ))
+            except RuntimeError as exc:
+                print(f'glider-mission: {exc}', file=sys.stderr)
+        summary['analysis'] = [str(f) for f in figures]
     if args.json:
         print(json.dumps(_jsonable(summary), indent=2, default=str))
     else:
@@ -473,9 +530,12 @@ def main(argv: list[str] | None = None) -> int:
         print('metrics:')
         for k, v in summary['metrics'].items():
             print(f'  {k:<28} {_fmt(v)}')
-        if summary['bag']:
-            print(f'bag: {summary["bag"]}')
-        print(f'node logs: {log_dir}')
+        if run_dir is not None:
+            print(f'run: {run_dir}  (bag/, vehicle.yaml, scenario.yaml, summary.json, logs/)')
+        for path in figures:
+            print(f'  {path}')
+        if run_dir is None:
+            print(f'node logs: {log_dir}')
     return 0 if summary['stopped_by'] in ('complete', 'time_limit') else 1
 
 

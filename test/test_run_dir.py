@@ -1,0 +1,64 @@
+"""A recorded mission (glider-mission, real processes, DDS and recorder) leaves a complete run
+directory whose bag alone reproduces the headless metrics (issue 6)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import yaml
+from PIL import Image
+
+from glider_ros.model.scenario import load_scenario
+from glider_ros.model.simulate import build_mission
+
+MISSION = [sys.executable, '-m', 'glider_ros.cli.mission']
+SCENARIO = 'target_700_100_2d'
+TOL_M = 0.05  # issue 5/6: within 0.05 m of the headless figures
+FIGURES = ('path.png', 'depth_pitch.png', 'masses.png', 'euler.png')
+
+
+def test_recorded_run_directory(ros_env: dict[str, str], tmp_path: Path) -> None:
+    out = subprocess.run([*MISSION, SCENARIO, '--json', '--runs', str(tmp_path),
+                          '--wall-limit', '600'],
+                         env=ros_env, capture_output=True, text=True, timeout=800)
+    assert out.returncode == 0, out.stderr
+    doc = json.loads(out.stdout)
+    assert doc['stopped_by'] == 'complete'
+    run = Path(doc['run_dir'])
+    assert run.parent == tmp_path and run.name.endswith(f'-{SCENARIO}')
+
+    # the scenario used, the summary, the bag (rosbag2 layout) and the logs are all there
+    sc = load_scenario(SCENARIO)
+    assert (run / 'vehicle.yaml').read_bytes() == sc.files[0].read_bytes()
+    assert (run / 'scenario.yaml').read_bytes() == sc.files[1].read_bytes()
+    assert json.loads((run / 'summary.json').read_text())['metrics'] == doc['metrics']
+    meta = yaml.safe_load((run / 'bag' / 'metadata.yaml').read_text())
+    info = meta['rosbag2_bagfile_information']
+    assert info['version'] == 9 and info['relative_file_paths'][0] == 'bag_0.mcap'
+    assert info['custom_data']['scenario'] == SCENARIO
+    counts = {t['topic_metadata']['name']: t['message_count']
+              for t in info['topics_with_message_count']}
+    for topic in ('/clock', '/glider/odom', '/glider/internal_state', '/glider/actuator_cmd',
+                  '/glider/setpoint', '/glider/guidance_status'):
+        assert counts.get(topic, 0) > 0, topic
+    # every period of the mission has its command in the bag, as the runner saw its states
+    assert counts['/glider/actuator_cmd'] >= doc['samples_expected'] - 1
+    assert {p.stem for p in (run / 'logs').glob('*.log')} >= {'simulator', 'controller',
+                                                             'guidance', 'recorder'}
+
+    # the figures are real images, and the bag alone gives the headless metrics
+    for name in FIGURES:
+        with Image.open(run / 'analysis' / name) as img:
+            assert img.size[0] > 400 and img.size[1] > 300, name
+            assert len(img.getcolors(1 << 16) or range(1 << 16)) > 8, name  # not blank
+    ours = json.loads((run / 'analysis' / 'metrics.json').read_text())
+    ref = build_mission(sc).run().metrics
+    for key in ('closest_approach_point_ned', 'surfacing_point_ned'):
+        np.testing.assert_allclose(ours[key], ref[key], atol=TOL_M, err_msg=key)
+    assert abs(ours['closest_approach_m'] - ref['closest_approach_m']) < TOL_M
+    assert abs(ours['max_depth_m'] - ref['max_depth_m']) < TOL_M
+    assert ours['dives'] >= 2 and ours['ballast_pumped_kg'] > 0.0
