@@ -47,7 +47,9 @@ def _jsonable(v: Any) -> Any:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``glider-headless``."""
-    ap = argparse.ArgumentParser(prog="glider-headless", description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(
+        prog="glider-headless", description=__doc__.split("\n")[0].replace("``", "")
+    )
     ap.add_argument("scenario", nargs="?", help="scenario name or YAML file")
     ap.add_argument("--list", action="store_true", help="list the scenarios and exit")
     ap.add_argument("--json", action="store_true", help="print one JSON document")

@@ -460,7 +460,8 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of ``glider-mission``."""
     epilog = ('scenarios (config/scenarios): ' + ', '.join(list_scenarios())
               + f'. Default: {DEFAULT_SCENARIO}. Watch a run at wall speed with --rtf 1.')
-    ap = argparse.ArgumentParser(prog='glider-mission', description=__doc__.split('\n')[0],
+    ap = argparse.ArgumentParser(prog='glider-mission',
+                                 description=__doc__.split('\n')[0].replace('``', ''),
                                  epilog=epilog)
     ap.add_argument('scenario', nargs='?', default=DEFAULT_SCENARIO,
                     help='scenario name or YAML file')
