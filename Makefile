@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 
-.PHONY: setup test lint bench demo doctor clean
+.PHONY: setup test lint bench demo doctor clean check-foxglove
 
 setup:
 	@$(PYTHON) scripts/bootstrap.py --venv $(VENV)
@@ -24,6 +24,14 @@ demo: setup
 
 doctor: setup
 	$(BIN)/glider-doctor
+
+# Decode every message of a bag with Foxglove's own libraries (needs Node.js and npm; the
+# first run installs the pinned packages of tools/foxglove).
+FOXGLOVE := tools/foxglove
+check-foxglove:
+	@test -n "$(BAG)" || { echo 'usage: make check-foxglove BAG=<bag directory>' >&2; exit 2; }
+	@test -d $(FOXGLOVE)/node_modules || npm ci --prefix $(FOXGLOVE) --no-audit --no-fund
+	node $(FOXGLOVE)/foxglove_decode.mjs $(BAG)
 
 clean:
 	rm -rf $(VENV)/.glider_build $(VENV)/.glider_stamps build install log

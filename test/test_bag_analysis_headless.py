@@ -1,5 +1,7 @@
 """The bag analysis of a headless mission written as the node graph would publish it gives
-the headless metrics (frames, closest approach, surfacing) within the issue's 0.05 m."""
+the headless metrics (frames, closest approach, surfacing, depth overshoot) within the
+issue's 0.05 m, with the depth bounds and model taken from the bag's custom_data and the
+target from the guidance status."""
 
 from __future__ import annotations
 
@@ -33,7 +35,7 @@ def _stamp(t: float) -> Time:
     return Time(sec=ns // NS, nanosec=ns % NS)
 
 
-@pytest.mark.parametrize('scenario', ['target_700_100_2d'])
+@pytest.mark.parametrize('scenario', ['target_700_100_2d', 'aligned_3d'])
 def test_bag_metrics_match_headless(tmp_path: Path, scenario: str) -> None:
     sc = load_scenario(scenario)
     res = build_mission(sc).run()
@@ -41,8 +43,11 @@ def test_bag_metrics_match_headless(tmp_path: Path, scenario: str) -> None:
     assert res.complete and surfaced
     bag = tmp_path / scenario
     qos = [qos_to_dict(QoSProfile(depth=10))]
-    with BagWriter(bag, custom_data={'model': res.model,
-                                     'surface_depth': str(sc.guidance.surface_depth)}) as w:
+    g = sc.guidance
+    every = round(sc.timing.guidance_period / sc.timing.control_period)
+    custom = {'d_min': str(g.d_min), 'd_max': str(g.d_max),
+              'surface_depth': str(g.surface_depth), 'model': res.model, 'scenario': scenario}
+    with BagWriter(bag, custom_data=custom) as w:
         odom = w.add_topic('/glider/odom', 'nav_msgs/msg/Odometry', qos)
         internal = w.add_topic('/glider/internal_state', 'glider_msgs/msg/InternalState', qos)
         setpoint = w.add_topic('/glider/setpoint', 'glider_msgs/msg/GlideSetpoint', qos)
@@ -54,6 +59,8 @@ def test_bag_metrics_match_headless(tmp_path: Path, scenario: str) -> None:
                 x3, stamp, 'odom', 'base_link')), log)
             w.write(internal, serialize_message(internal_state_from_state(
                 x3, sc.vehicle, float(res.u4[k]), stamp)), log + 1)
+            if k % every:
+                continue  # set-points and status come at the guidance rate
             w.write(setpoint, serialize_message(GlideSetpoint(
                 header=Header(stamp=stamp), mode=int(res.mode[k]))),
                 log + 2)
@@ -63,9 +70,11 @@ def test_bag_metrics_match_headless(tmp_path: Path, scenario: str) -> None:
             st.target.header.frame_id = 'odom'
             st.target.point.x, st.target.point.y, st.target.point.z = ned_to_enu(res.target_ned)
             w.write(status, serialize_message(st), log + 3)
-    ours = mission_metrics(load_series(bag), surface_depth=sc.guidance.surface_depth)
+    ours = mission_metrics(load_series(bag))  # bounds, surface depth, model: custom_data
     ref = res.metrics
-    for key in ('closest_approach_m', 'surfacing_distance_m', 'max_depth_m'):
+    assert ours['scenario'] == scenario
+    for key in ('closest_approach_m', 'surfacing_distance_m', 'max_depth_m',
+                'depth_overshoot_m', 'depth_overshoot_top_m', 'depth_overshoot_bottom_m'):
         assert ours[key] == pytest.approx(ref[key], abs=0.05), key
     for key in ('closest_approach_point_ned', 'surfacing_point_ned'):
         assert ours[key] == pytest.approx(ref[key], abs=0.05), key

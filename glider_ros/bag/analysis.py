@@ -5,7 +5,12 @@ position (x = ENU y, y = ENU x, z = depth = −ENU z) and Euler angles of the NE
 attitude (thesis eq. 2.11). Metric names and definitions follow
 ``glider_ros.model.metrics`` (the headless runner's; ``mission_time_s`` is the interpolated
 crossing of the surface depth after the guidance reported COMPLETE), plus ``dives``,
-``ballast_pumped_kg`` (∫|ṁ_b| dt) and ``mass_travel_m`` (path length of r_P).
+``ballast_pumped_kg`` (∫|ṁ_b| dt) and ``mass_travel_m`` (path length of r_P), and, when
+the bag's ``custom_data`` carries ``d_min``/``d_max``, the ``depth_overshoot_*`` metrics.
+The target is the last one the guidance status reported.
+
+Speed: only the four topics used are read, chunk by chunk (:func:`reader.read_topics`), and
+of each message only the fields used (:class:`reader.CdrReader`), not a full decode.
 """
 
 from __future__ import annotations
@@ -13,7 +18,7 @@ from __future__ import annotations
 import csv
 import math
 import os
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -22,7 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from glider_ros.bag import reader
-from glider_ros.model.frames import euler_from_rotation
+from glider_ros.model.metrics import closest_approach
 
 ODOMETRY = 'nav_msgs/msg/Odometry'
 INTERNAL_STATE = 'glider_msgs/msg/InternalState'
@@ -31,9 +36,9 @@ STATUS = 'glider_msgs/msg/GuidanceStatus'
 MODE_NAMES = {0: 'HOLD', 1: 'UP', 2: 'DOWN', 3: 'SPIRAL_UP', 4: 'TURN', 5: 'SURFACE'}
 STATE_COMPLETE = 3
 _DIVE_MODES = (2, 4)  # DOWN, and TURN (the line-of-sight turn is flown gliding down)
-# ENU->NED (swap x, y; negate z) and FLU->FRD (negate y, z): R_ned_frd = P R_enu_flu F
+_TRANSIT_MODES = (1, 2, 4)  # UP, DOWN, TURN (as glider_ros.model.metrics)
+# ENU->NED: swap x, y; negate z
 _P = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
-_F = np.diag([1.0, -1.0, -1.0])
 
 Array = NDArray[np.float64]
 
@@ -56,78 +61,114 @@ class MissionSeries:
     custom_data: dict[str, str] = field(default_factory=dict)
 
 
-def _stamp(msg: Any) -> int:
-    """Header stamp in ns."""
-    return int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)
-
-
-def target_to_ned(point: Any, frame_id: str) -> Array:
-    """A target point in ``odom`` (ENU) or ``odom_ned`` (NED) as NED (m)."""
-    p = np.array([point.x, point.y, point.z], dtype=float)
+def target_to_ned(point: Sequence[float], frame_id: str) -> Array:
+    """A target point (m) in ``odom`` (ENU) or ``odom_ned`` (NED) as NED (m)."""
+    p = np.asarray(point, dtype=float)
     return p if frame_id.endswith('_ned') else _P @ p
 
 
-def _topics_of_type(topics: dict[str, reader.TopicRecord], type_name: str) -> list[str]:
+def _topics_of_type(topics: dict[str, reader.TopicRecord], type_name: str) -> str | None:
     names = [n for n, t in topics.items() if t.type == type_name]
-    return sorted(names, key=lambda n: (not n.endswith('/odom'), n))[:1]
+    return min(names, key=lambda n: (not n.endswith('/odom'), n)) if names else None
+
+
+def _read_odometry(data: bytes) -> tuple[int, tuple[float, ...]]:
+    """Stamp (ns) and pose (position x, y, z, orientation x, y, z, w; ENU/FLU)."""
+    c = reader.CdrReader(data)
+    stamp, _ = c.header()
+    c.string()  # child_frame_id
+    return stamp, c.float64s(7)
+
+
+def _read_internal_state(data: bytes) -> tuple[int, tuple[float, ...]]:
+    """Stamp (ns) and r_p (3), r_p_dot (3), m_b, m_b_dot."""
+    c = reader.CdrReader(data)
+    stamp, _ = c.header()
+    return stamp, c.float64s(8)
+
+
+def _read_setpoint(data: bytes) -> tuple[int, int]:
+    """Stamp (ns) and mode."""
+    c = reader.CdrReader(data)
+    stamp, _ = c.header()
+    return stamp, c.uint8()
+
+
+def _read_status(data: bytes) -> tuple[int, int, str, tuple[float, ...]]:
+    """Stamp (ns), mission_state, target frame_id and target point."""
+    c = reader.CdrReader(data)
+    stamp, _ = c.header()
+    state = c.uint8()
+    c.uint8()        # mode
+    c.float64s(1)    # distance_to_target
+    _, frame = c.header()
+    return stamp, state, frame, c.float64s(3)
+
+
+def euler_ned_frd(quat_enu_flu: Array) -> Array:
+    """(N, 3) Euler angles ψ, θ, φ (rad, thesis eq. 2.11) of the NED←FRD attitude from
+    (N, 4) ENU←FLU quaternions (x, y, z, w); R_ned_frd = P R_enu_flu F with P the ENU→NED
+    swap and F = diag(1, −1, −1), so its entries used are entries of R_enu_flu."""
+    x, y, z, w = quat_enu_flu.T
+    r20 = -2.0 * (x * z - w * y)              # R_ned_frd[2, 0] = −R[2, 0]
+    r21 = 2.0 * (y * z + w * x)               # R_ned_frd[2, 1] = R[2, 1]
+    r22 = 1.0 - 2.0 * (x * x + y * y)         # R_ned_frd[2, 2] = R[2, 2]
+    r10 = 1.0 - 2.0 * (y * y + z * z)         # R_ned_frd[1, 0] = R[0, 0]
+    r00 = 2.0 * (x * y + w * z)               # R_ned_frd[0, 0] = R[1, 0]
+    return np.column_stack([np.arctan2(r10, r00), -np.arcsin(np.clip(r20, -1.0, 1.0)),
+                            np.arctan2(r21, r22)])
 
 
 def load_series(bag: str | os.PathLike[str]) -> MissionSeries:
-    """Read odometry, internal state, setpoints and guidance status from a bag."""
+    """Read odometry, internal state, setpoints and guidance status from a bag.
+
+    Only those four topics are read (never /clock) and of each message only the fields used.
+    """
     topics = reader.topics(bag)
     chosen = {kind: _topics_of_type(topics, kind)
               for kind in (ODOMETRY, INTERNAL_STATE, SETPOINT, STATUS)}
-    if not chosen[ODOMETRY]:
+    if chosen[ODOMETRY] is None:
         raise ValueError(f'{bag}: no {ODOMETRY} topic')
-    kind_of = {name: kind for kind, names in chosen.items() for name in names}
-    odom_t, pos, rot, int_t, r_p, m_b, m_b_dot, mode_t, mode = ([] for _ in range(9))
-    t_complete_ns: tuple[int, int] | None = None
-    target = None
-    for msg, d in reader.iter_decoded(bag, kind_of):
-        kind = kind_of[msg.topic]
-        if kind == ODOMETRY:
-            p, q = d.pose.pose.position, d.pose.pose.orientation
-            odom_t.append((_stamp(d), msg.log_time_ns))
-            pos.append((p.y, p.x, -p.z))
-            rot.append((q.x, q.y, q.z, q.w))
-        elif kind == INTERNAL_STATE:
-            int_t.append((_stamp(d), msg.log_time_ns))
-            r_p.append((d.r_p.x, d.r_p.y, d.r_p.z))
-            m_b.append(d.m_b)
-            m_b_dot.append(d.m_b_dot)
-        elif kind == SETPOINT:
-            mode_t.append((_stamp(d), msg.log_time_ns))
-            mode.append(int(d.mode))
-        else:
-            if d.target.header.frame_id:
-                target = target_to_ned(d.target.point, d.target.header.frame_id)
-            if int(d.mission_state) == STATE_COMPLETE and t_complete_ns is None:
-                t_complete_ns = (_stamp(d), msg.log_time_ns)
+    raw = reader.read_topics(bag, [n for n in chosen.values() if n is not None])
+    got = {kind: raw.get(name or '', reader.TopicData()) for kind, name in chosen.items()}
+    odom, internal, setpoints, status = (got[k] for k in (ODOMETRY, INTERNAL_STATE, SETPOINT,
+                                                          STATUS))
+    odom_rows = [_read_odometry(d) for d in odom.data]
+    int_rows = [_read_internal_state(d) for d in internal.data]
+    sp_rows = [_read_setpoint(d) for d in setpoints.data]
+    st_rows = [_read_status(d) for d in status.data]
     # times: header stamps (sim time), or receive times if the odometry is not stamped
-    col = 0 if any(stamp for stamp, _ in odom_t) else 1
-    order = np.argsort(np.asarray([t[col] for t in odom_t]), kind='stable')
-    t0 = odom_t[order[0]][col]
+    stamped = any(stamp for stamp, _ in odom_rows)
 
-    def rel(ts: list[tuple[int, int]]) -> Array:
-        return (np.asarray([t[col] for t in ts], dtype=np.int64).reshape(-1) - t0) * 1e-9
+    def times(rows: list[Any], topic: reader.TopicData) -> NDArray[np.int64]:
+        if stamped:
+            return np.asarray([r[0] for r in rows], dtype=np.int64)
+        return np.asarray(topic.log_time_ns, dtype=np.int64)
 
-    euler = np.array([euler_from_rotation(_P @ _rotation(*q) @ _F) for q in rot])
+    odom_t = times(odom_rows, odom)
+    order = np.argsort(odom_t, kind='stable')
+    t0 = int(odom_t[order[0]])
+
+    def rel(ns: NDArray[np.int64]) -> Array:
+        return (ns - t0) * 1e-9
+
+    pose = np.asarray([r[1] for r in odom_rows], dtype=float).reshape(-1, 7)[order]
+    values = np.asarray([r[1] for r in int_rows], dtype=float).reshape(-1, 8)
+    target = None
+    t_complete = None
+    for (_, state, frame, point), ns in zip(st_rows, times(st_rows, status), strict=True):
+        if frame:
+            target = target_to_ned(point, frame)
+        if state == STATE_COMPLETE and t_complete is None:
+            t_complete = rel(ns)
     return MissionSeries(
-        t=rel(odom_t)[order], pos_ned=np.asarray(pos, dtype=float)[order],
-        euler=euler[order], t_internal=rel(int_t), r_p=np.asarray(r_p, dtype=float).reshape(-1, 3),
-        m_b=np.asarray(m_b, dtype=float), m_b_dot=np.asarray(m_b_dot, dtype=float),
-        t_mode=rel(mode_t), mode=np.asarray(mode, dtype=np.int64),
-        t_complete=None if t_complete_ns is None else (t_complete_ns[col] - t0) * 1e-9,
+        t=rel(odom_t)[order], pos_ned=pose[:, [1, 0, 2]] * (1.0, 1.0, -1.0),
+        euler=euler_ned_frd(pose[:, 3:7]), t_internal=rel(times(int_rows, internal)),
+        r_p=values[:, 0:3], m_b=values[:, 6], m_b_dot=values[:, 7],
+        t_mode=rel(times(sp_rows, setpoints)),
+        mode=np.asarray([r[1] for r in sp_rows], dtype=np.int64),
+        t_complete=None if t_complete is None else float(t_complete),
         target_ned=target, custom_data=reader.summary(bag).custom_data)
-
-
-def _rotation(x: float, y: float, z: float, w: float) -> Array:
-    """Rotation matrix of a unit quaternion (x, y, z, w)."""
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-    ])
 
 
 def is_planar(s: MissionSeries) -> bool:
@@ -138,37 +179,42 @@ def is_planar(s: MissionSeries) -> bool:
     return bool(np.all(np.abs(s.pos_ned[:, 1]) < 1e-9) and np.all(np.abs(s.euler[:, 2]) < 1e-9))
 
 
-def closest_approach(pos: Array, tgt: Array, t: Array, horizontal: bool
-                     ) -> tuple[float, list[float], float]:
-    """Smallest distance to ``tgt`` along the path, refined on the segments around the best
-    sample (as glider_ros.model.metrics); ``horizontal`` ignores depth."""
-    d = pos - tgt
-    if horizontal:
-        d[:, 2] = 0.0
-    dist = np.linalg.norm(d, axis=1)
-    i = int(np.argmin(dist))
-    best = (float(dist[i]), pos[i].tolist(), float(t[i]))
-    for j in (i - 1, i):
-        if j < 0 or j + 1 >= len(pos):
-            continue
-        a, ab = d[j], d[j + 1] - d[j]
-        den = float(ab @ ab)
-        s = 0.0 if den == 0.0 else min(1.0, max(0.0, -float(a @ ab) / den))
-        dd = float(np.linalg.norm(a + s * ab))
-        if dd < best[0]:
-            best = (dd, (pos[j] + s * (pos[j + 1] - pos[j])).tolist(),
-                    float(t[j] + s * (t[j + 1] - t[j])))
-    return best
-
-
 def count_dives(t_mode: Array, mode: NDArray[np.int64]) -> int:
     """Number of downward legs: maximal runs of setpoints in DOWN or TURN."""
     diving = np.isin(mode, _DIVE_MODES).astype(np.int8)
     return int(np.count_nonzero(np.diff(np.concatenate(([0], diving))) == 1))
 
 
-def mission_metrics(s: MissionSeries, surface_depth: float = 0.0) -> dict[str, Any]:
-    """The metrics of the module docstring."""
+def depth_bounds(s: MissionSeries) -> tuple[float, float] | None:
+    """(d_min, d_max) in m from the bag's ``custom_data``, if it carries them."""
+    c = s.custom_data
+    return (float(c['d_min']), float(c['d_max'])) if 'd_min' in c and 'd_max' in c else None
+
+
+def _depth_overshoot(s: MissionSeries, d_min: float, d_max: float) -> dict[str, float]:
+    """Excursions (m) outside [d_min, d_max] as glider_ros.model.metrics: below d_max at any
+    time; above d_min in transit (mode of the latest setpoint) after first reaching d_min."""
+    z = s.pos_ned[:, 2]
+    k = np.searchsorted(s.t_mode, s.t, side='right') - 1  # latest setpoint of each sample
+    transit = np.isin(np.append(s.mode, 0)[k], _TRANSIT_MODES)  # k = −1: HOLD (appended)
+    below = np.nonzero(z >= d_min)[0]
+    top = 0.0
+    if below.size:
+        transit[:below[0]] = False
+        if transit.any():
+            top = max(0.0, float((d_min - z[transit]).max()))
+    bottom = max(0.0, float((z - d_max).max()))
+    return {'depth_overshoot_bottom_m': bottom, 'depth_overshoot_top_m': top,
+            'depth_overshoot_m': max(top, bottom)}
+
+
+def mission_metrics(s: MissionSeries, surface_depth: float | None = None,
+                    bounds: tuple[float, float] | None = None) -> dict[str, Any]:
+    """The metrics of the module docstring; ``surface_depth`` (m) and the depth ``bounds``
+    (d_min, d_max in m) default to the bag's ``custom_data`` (surface depth 0)."""
+    if surface_depth is None:
+        surface_depth = float(s.custom_data.get('surface_depth', 0.0))
+    bounds = bounds or depth_bounds(s)
     pos, t, z = s.pos_ned, s.t, s.pos_ned[:, 2]
     m: dict[str, Any] = {
         'complete': s.t_complete is not None,
@@ -180,6 +226,10 @@ def mission_metrics(s: MissionSeries, surface_depth: float = 0.0) -> dict[str, A
         if len(s.t_internal) > 1 else 0.0,
         'mass_travel_m': float(np.linalg.norm(np.diff(s.r_p, axis=0), axis=1).sum()),
     }
+    if 'scenario' in s.custom_data:
+        m['scenario'] = s.custom_data['scenario']
+    if bounds is not None:
+        m.update(_depth_overshoot(s, *bounds))
     if s.target_ned is not None:
         d, p, tc = closest_approach(pos, s.target_ned, t, horizontal=not is_planar(s))
         m['closest_approach_m'] = d
@@ -189,6 +239,9 @@ def mission_metrics(s: MissionSeries, surface_depth: float = 0.0) -> dict[str, A
         m['surfacing_distance_m'] = None
         if s.t_complete is not None:
             i = min(int(np.searchsorted(t, s.t_complete)), len(t) - 1)
+            # the status comes at the guidance rate: step back to the surface crossing
+            while i > 0 and z[i - 1] <= surface_depth:
+                i -= 1
             j = max(i - 1, 0)
             dz = z[i] - z[j]
             frac = 1.0 if dz == 0.0 else min(1.0, max(0.0, (surface_depth - z[j]) / dz))

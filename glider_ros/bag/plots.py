@@ -18,12 +18,13 @@ _MODE_COLORS = {0: '#dddddd', 1: '#9ecae1', 2: '#fdae6b', 3: '#a1d99b', 4: '#bcb
 
 
 def _mode_spans(ax: Axes, s: MissionSeries) -> None:
-    """Shade the time axis by glide mode (from the setpoints)."""
+    """Shade the time axis by glide mode (from the setpoints), one span per run of a mode."""
     if not len(s.t_mode):
         return
-    ends = np.append(s.t_mode[1:], s.t[-1])
+    starts = np.flatnonzero(np.diff(s.mode, prepend=-1))  # first setpoint of each run
+    ends = np.append(s.t_mode[starts[1:]], s.t[-1])
     seen = set()
-    for t0, t1, mode in zip(s.t_mode, ends, s.mode, strict=True):
+    for t0, t1, mode in zip(s.t_mode[starts], ends, s.mode[starts], strict=True):
         label = MODE_NAMES.get(int(mode), str(mode)) if mode not in seen else None
         seen.add(mode)
         ax.axvspan(t0, t1, color=_MODE_COLORS.get(int(mode), '#eeeeee'), alpha=0.5,
@@ -50,7 +51,9 @@ def plot_path(s: MissionSeries, path: Path, bounds: tuple[float, float] | None) 
     if s.target_ned is not None:
         ax3.scatter([s.target_ned[1]], [s.target_ned[0]], [s.target_ned[2]], c='r',
                     marker='*', s=80, label='target')
-    ax3.set(xlabel='east y (m)', ylabel='north x (m)', zlabel='depth z (m)', title='path')
+    scenario = s.custom_data.get('scenario')
+    ax3.set(xlabel='east y (m)', ylabel='north x (m)', zlabel='depth z (m)',
+            title=f'path ({scenario})' if scenario else 'path')
     ax3.invert_zaxis()
     ax3.legend(loc='upper left')
     side = fig.add_subplot(1, 3, 2)
@@ -70,7 +73,7 @@ def plot_path(s: MissionSeries, path: Path, bounds: tuple[float, float] | None) 
     for ax in (side, top):
         ax.grid(True, alpha=0.3)
         ax.legend(loc='best')
-    fig.tight_layout()
+    fig.tight_layout(w_pad=4.0)  # room for the 3D axes' depth label
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path

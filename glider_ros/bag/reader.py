@@ -1,15 +1,26 @@
-"""Read bags written by :class:`glider_ros.bag.writer.BagWriter` (or by rosbag2, MCAP)."""
+"""Read bags written by :class:`glider_ros.bag.writer.BagWriter` (or by rosbag2, MCAP).
+
+:func:`read_topics` and :class:`CdrReader` are the fast path of the analysis: they take the
+chunks of an indexed MCAP file apart with ``struct`` and read single fields of a CDR payload,
+where :func:`iter_decoded` builds every message field by field (mcap_ros2, pure Python).
+"""
 
 from __future__ import annotations
 
+import itertools
 import os
 import re
+import struct
 from collections.abc import Iterable, Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
+from mcap.data_stream import ReadDataStream
 from mcap.reader import make_reader
+from mcap.records import Chunk
+from mcap.stream_reader import get_chunk_data_stream
+from mcap.summary import Summary
 from mcap_ros2.decoder import DecoderFactory
 
 from glider_ros.bag.metadata import (
@@ -104,3 +115,146 @@ def iter_decoded(bag_dir: str | os.PathLike[str], topic_names: Iterable[str] | N
                 yield (BagMessage(channel.topic, schema.name if schema else '',
                                   message.log_time, message.publish_time, message.data),
                        decoded)
+
+
+@dataclass
+class TopicData:
+    """The serialized messages of one topic in log-time order: times in ns, CDR payloads."""
+
+    log_time_ns: list[int] = field(default_factory=list)
+    publish_time_ns: list[int] = field(default_factory=list)
+    data: list[bytes] = field(default_factory=list)
+
+    def sort(self) -> None:
+        """Order by log time (stable), as a log-time-ordered MCAP reader yields them."""
+        times = self.log_time_ns
+        if all(a <= b for a, b in itertools.pairwise(times)):
+            return
+        order = sorted(range(len(times)), key=times.__getitem__)
+        self.log_time_ns = [times[i] for i in order]
+        self.publish_time_ns = [self.publish_time_ns[i] for i in order]
+        self.data = [self.data[i] for i in order]
+
+
+_RECORD = struct.Struct('<BQ')          # MCAP record: opcode, length
+_MESSAGE = struct.Struct('<HIQQ')       # Message record: channel, sequence, log, publish time
+_OP_CHUNK, _OP_MESSAGE = 0x06, 0x05
+
+
+def _summary(path: Path, stream: IO[bytes]) -> Summary:
+    summary = make_reader(stream).get_summary()
+    if summary is None:
+        raise ValueError(f'{path}: MCAP file has no summary (run glider-recover)')
+    return summary
+
+
+def _scan_chunks(stream: IO[bytes], summary: Summary, wanted: dict[int, TopicData]) -> bool:
+    """Collect the messages of the ``wanted`` channels from the chunks of an indexed MCAP
+    file; False if it has no chunk index or its statistics disagree with the scan."""
+    if summary.statistics is None or not summary.chunk_indexes:
+        return False
+    for index in sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset):
+        offsets = index.message_index_offsets
+        if offsets and wanted.keys().isdisjoint(offsets):
+            continue
+        stream.seek(index.chunk_start_offset)
+        records = ReadDataStream(stream)
+        if records.read1() != _OP_CHUNK:
+            return False
+        records.read8()
+        chunk_data, size = get_chunk_data_stream(Chunk.read(records))
+        data = chunk_data.read(size)
+        pos = 0
+        while pos < size:
+            opcode, length = _RECORD.unpack_from(data, pos)
+            if opcode == _OP_MESSAGE:
+                channel, _, log_time, publish_time = _MESSAGE.unpack_from(data, pos + 9)
+                topic = wanted.get(channel)
+                if topic is not None:
+                    topic.log_time_ns.append(log_time)
+                    topic.publish_time_ns.append(publish_time)
+                    topic.data.append(data[pos + 31:pos + 9 + length])
+            pos += 9 + length
+    counts = summary.statistics.channel_message_counts
+    return all(len(t.data) == counts.get(cid, 0) for cid, t in wanted.items())
+
+
+def read_topics(bag_dir: str | os.PathLike[str], topic_names: Iterable[str]
+                ) -> dict[str, TopicData]:
+    """All serialized messages of ``topic_names`` (those in the bag), per topic, in log-time
+    order; indexed files are read chunk by chunk, others with the mcap reader."""
+    names = set(topic_names)
+    result = {name: TopicData() for name in names}
+    for path in mcap_paths(bag_dir):
+        with open(path, 'rb') as stream:
+            summary = _summary(path, stream)
+            topic_of = {cid: c.topic for cid, c in summary.channels.items() if c.topic in names}
+            wanted = {cid: TopicData() for cid in topic_of}
+            if not _scan_chunks(stream, summary, wanted):
+                wanted = {cid: TopicData() for cid in topic_of}
+                by_topic = {topic_of[cid]: t for cid, t in wanted.items()}
+                stream.seek(0)
+                for _, channel, message in make_reader(stream).iter_messages(
+                        topics=list(by_topic), log_time_order=False):
+                    topic = by_topic[channel.topic]
+                    topic.log_time_ns.append(message.log_time)
+                    topic.publish_time_ns.append(message.publish_time)
+                    topic.data.append(message.data)
+        for cid, part in wanted.items():
+            whole = result[topic_of[cid]]
+            whole.log_time_ns += part.log_time_ns
+            whole.publish_time_ns += part.publish_time_ns
+            whole.data += part.data
+    for topic in result.values():
+        topic.sort()
+    return {name: topic for name, topic in result.items() if topic.data}
+
+
+_U32, _STAMP = struct.Struct('<I'), struct.Struct('<iI')
+_F64 = [struct.Struct(f'<{n}d') for n in range(10)]  # float64s(n) for n < 10
+_CDR_LE = b'\x00\x01'
+
+
+class CdrReader:
+    """Reads the fields of one little-endian XCDR1 payload (ROS 2 ``cdr``) in order.
+
+    The payload starts with a 4-byte encapsulation header; primitives are aligned to their
+    size counted from the end of that header (float64 to 8). Every ROS 2 middleware writes
+    little-endian CDR on the platforms ROS 2 supports; other encodings are refused.
+    """
+
+    __slots__ = ('data', 'pos')
+
+    def __init__(self, data: bytes) -> None:
+        if data[:2] != _CDR_LE:
+            raise ValueError(f'not little-endian CDR (encapsulation {data[:4].hex()})')
+        self.data = data
+        self.pos = 4
+
+    def uint8(self) -> int:
+        """A ``uint8``/``bool``/``byte``."""
+        value = self.data[self.pos]
+        self.pos += 1
+        return value
+
+    def string(self) -> str:
+        """A ``string``: uint32 length (with the terminating NUL), then the bytes."""
+        self.pos += -self.pos % 4  # 4 | (pos − 4) ⇔ 4 | pos
+        (n,) = _U32.unpack_from(self.data, self.pos)
+        start = self.pos + 4
+        self.pos = start + n
+        return self.data[start:start + max(n - 1, 0)].decode()
+
+    def float64s(self, n: int) -> tuple[float, ...]:
+        """``n`` consecutive ``float64`` (a Vector3 or Point is 3, a Quaternion 4)."""
+        self.pos += (4 - self.pos) % 8  # 8 | (pos − 4)
+        values = _F64[n].unpack_from(self.data, self.pos)
+        self.pos += 8 * n
+        return values
+
+    def header(self) -> tuple[int, str]:
+        """A ``std_msgs/Header``: stamp (ns) and frame_id."""
+        self.pos += -self.pos % 4
+        sec, nanosec = _STAMP.unpack_from(self.data, self.pos)
+        self.pos += 8
+        return sec * 1_000_000_000 + nanosec, self.string()

@@ -1,9 +1,10 @@
 """glider-analyze: figures (PNG), metrics (JSON) and optional CSV of a recorded mission.
 
-Reads only the bag. Depth bounds and the surface depth come from the bag's metadata.yaml
-``custom_data`` (``d_min``, ``d_max``, ``surface_depth``, written by the mission runner
-through the recorder's ``custom_data`` parameter); ``--depth-bounds`` / ``--surface-depth``
-supply or override them.
+Reads only the bag. Depth bounds, surface depth, model and scenario come from the bag's
+metadata.yaml ``custom_data`` (``d_min``, ``d_max``, ``surface_depth``, ``model``,
+``scenario``, written by the mission runner through the recorder's ``custom_data``
+parameter); ``--depth-bounds`` / ``--surface-depth`` supply or override them. The target
+is the one the guidance reports in its status.
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ import json
 import sys
 from pathlib import Path
 
-from glider_ros.bag.analysis import load_series, mission_metrics, write_csv
+from glider_ros.bag.analysis import depth_bounds, load_series, mission_metrics, write_csv
 from glider_ros.bag.plots import plot_all
 
 
@@ -29,17 +30,11 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(sys.argv[1:] if argv is None else argv)
     out = args.out or Path(args.bag) / 'analysis'
     series = load_series(args.bag)
-    custom = series.custom_data
-    bounds = tuple(args.depth_bounds) if args.depth_bounds else None
-    if bounds is None and 'd_min' in custom and 'd_max' in custom:
-        bounds = (float(custom['d_min']), float(custom['d_max']))
+    bounds = tuple(args.depth_bounds) if args.depth_bounds else depth_bounds(series)
     if bounds is None:
         print('glider-analyze: the bag carries no depth bounds (custom_data d_min/d_max); '
               'pass --depth-bounds to draw them', file=sys.stderr)
-    surface = args.surface_depth
-    if surface is None:
-        surface = float(custom.get('surface_depth', 0.0))
-    metrics = mission_metrics(series, surface_depth=surface)
+    metrics = mission_metrics(series, surface_depth=args.surface_depth, bounds=bounds)
     out.mkdir(parents=True, exist_ok=True)
     files = plot_all(series, out, bounds)
     metrics_path = out / 'metrics.json'

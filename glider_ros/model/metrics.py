@@ -42,7 +42,9 @@ from glider_ros.model.guidance import GlideMode, GuidanceConfig
 if TYPE_CHECKING:
     from glider_ros.model.simulate import MissionResult
 
-__all__ = ["TURN_ERROR_DEG", "euler_series", "mission_metrics", "positions_ned"]
+__all__ = [
+    "TURN_ERROR_DEG", "closest_approach", "euler_series", "mission_metrics", "positions_ned",
+]
 
 TURN_ERROR_DEG = 5.0  # issue 4: turn time = first heading error below 5°
 
@@ -68,8 +70,12 @@ def euler_series(res: MissionResult) -> tuple[NDArray[np.float64], ...]:
     return psi, theta, phi
 
 
-def _closest(pos: NDArray[np.float64], tgt: NDArray[np.float64], t: NDArray[np.float64],
-             horizontal: bool) -> tuple[float, list[float], float]:
+def closest_approach(pos: NDArray[np.float64], tgt: NDArray[np.float64],
+                     t: NDArray[np.float64], horizontal: bool
+                     ) -> tuple[float, list[float], float]:
+    """Smallest distance (m) from the path ``pos`` (N, 3, NED m) at times ``t`` (s) to
+    ``tgt``, with the point and the time where it occurs, refined on the two segments
+    around the closest sample; ``horizontal`` ignores depth."""
     d = pos - tgt
     if horizontal:
         d[:, 2] = 0.0
@@ -141,7 +147,7 @@ def mission_metrics(res: MissionResult, cfg: GuidanceConfig) -> dict[str, Any]:
     if res.target_ned is not None:
         tgt = np.asarray(res.target_ned, dtype=float)
         horizontal = res.model == "3d"
-        d, p, tc = _closest(pos, tgt, t, horizontal)
+        d, p, tc = closest_approach(pos, tgt, t, horizontal)
         m["closest_approach_m"] = d
         m["closest_approach_point_ned"] = p
         m["closest_approach_time_s"] = tc
