@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import os
+import signal
 import sys
 import time
 from collections.abc import Callable, Iterator
@@ -85,12 +87,14 @@ def client(ros_env: dict[str, str], monkeypatch: pytest.MonkeyPatch) -> Iterator
 
 
 def _start_graph(node_process: Callable[..., object], client: Client, rtf: str,
-                 *sim_params: str) -> dict:
+                 *sim_params: str, lockstep: bool = True) -> dict:
+    mode = f'lockstep:={str(lockstep).lower()}'  # overrides _cmd's (the last -p wins)
     procs = {
-        'simulator': node_process(_cmd('simulator', f'real_time_factor:={rtf}', *sim_params),
-                                  name='simulator'),
-        'controller': node_process(_cmd('controller', 'use_sim_time:=true'), name='controller'),
-        'guidance': node_process(_cmd('guidance', 'use_sim_time:=true'), name='guidance'),
+        'simulator': node_process(_cmd('simulator', f'real_time_factor:={rtf}', mode,
+                                       *sim_params), name='simulator'),
+        'controller': node_process(_cmd('controller', 'use_sim_time:=true', mode),
+                                   name='controller'),
+        'guidance': node_process(_cmd('guidance', 'use_sim_time:=true', mode), name='guidance'),
     }
     n = client.node
     client.spin_until(lambda: client.cli.service_is_ready() and bool(client.status)
@@ -182,3 +186,40 @@ def test_divergence_stops_integration(node_process: Callable[..., object],
     held = client.odom_t[n:]
     assert max(held) == min(held)  # republished, not integrated
     assert procs['simulator'].proc.poll() is None
+
+
+def test_service_call_as_soon_as_offered(node_process: Callable[..., object],
+                                         client: Client) -> None:
+    """A client waiting for set_target (as ``ros2 service call`` does) calls the moment it is
+    offered: guidance offers it only once it knows the glider's position, so it is accepted."""
+    node_process(_cmd('simulator'), name='simulator')
+    client.spin_until(lambda: bool(client.odom_t), UP_S, 'the idle state')
+    node_process(_cmd('guidance'), name='guidance')
+    client.spin_until(client.cli.service_is_ready, UP_S, 'the set_target service')
+    answer = client.call('odom_ned', 500.0, 60.0, 0.0)
+    assert answer.accepted, answer.message
+
+
+@pytest.mark.parametrize('lockstep', [True, False], ids=['lockstep', 'real_time'])
+def test_stalled_simulator_is_not_a_lost_controller(node_process: Callable[..., object],
+                                                    client: Client, lockstep: bool) -> None:
+    """The simulator not scheduled for 1.5 controller timeouts (SIGSTOP): sim time stops and
+    no command is due, so guidance must not report the controller lost, nor the simulator
+    lock the actuators when it runs again (the command may be queued behind its timers)."""
+    procs = _start_graph(node_process, client, '20.0' if lockstep else '5.0',
+                         lockstep=lockstep)
+    assert f"), {'lockstep' if lockstep else 'real time'}, x" in procs['simulator'].output()
+    assert client.call('odom_ned', 500.0, 60.0, 0.0).accepted
+    client.spin_until(lambda: bool(client.odom_t) and client.odom_t[-1] > 10.0, 30.0,
+                      'sim time to pass 10 s')
+    sim = procs['simulator'].proc
+    os.killpg(sim.pid, signal.SIGSTOP)
+    try:
+        resume = time.monotonic() + 3.0  # controller_timeout 2 s (default)
+        client.spin_until(lambda: time.monotonic() > resume, 10.0, 'the stall')
+    finally:
+        os.killpg(sim.pid, signal.SIGCONT)
+    t_resumed = client.odom_t[-1]
+    client.spin_until(lambda: client.odom_t[-1] > t_resumed + 10.0, 30.0, 'the mission to go on')
+    assert 'controller lost' not in procs['guidance'].output()
+    assert 'actuators locked' not in procs['simulator'].output()

@@ -36,6 +36,7 @@ from glider_ros.model.dynamics import (
     mass_accel_gain3d,
     mass_accel_gain_planar,
     momentum_from_rate,
+    r_p_dot3d,
     rhs3d,
     rhs_planar,
 )
@@ -51,6 +52,7 @@ __all__ = [
     "closed_form_fz3d",
     "closed_form_fz_planar",
     "closed_loop_eigenvalues",
+    "locked_command",
     "state3d_from_parts",
     "state_planar_from_parts",
 ]
@@ -231,6 +233,37 @@ def _solve3(F: Sequence[Sequence[float]], b: Sequence[float]) -> tuple[float, fl
     )
 
 
+def _solve2(F: Sequence[Sequence[float]], b1: float, b3: float) -> tuple[float, float, float]:
+    """Solve the symmetric 2×2 system F (u1, u3) = (b1, b3); returns (u1, 0, u3)."""
+    (a, b), (_, c) = F
+    det = a * c - b * b
+    return ((c * b1 - b * b3) / det, 0.0, (a * b3 - b * b1) / det)
+
+
+def locked_command(x: Sequence[float], veh: Vehicle, model: str, period: float) -> Command:
+    """Locked actuators: brake the movable mass relative to the hull within one period, pump off.
+
+    The inner loop of eqs. 3.18/3.27 with ω = −ṙ_P / ``period`` (m/s², ṙ_P from eq. 2.7 or
+    2.38–2.39): held over the period it takes ṙ_P to about zero (exactly, if Z were constant
+    over it); u4 = 0 (kg/s). ``model`` is '3d' (``x`` = X3) or 'planar' (X2); ``period`` in s.
+    The returned r_p_d is the current r_P (m), the position the shifter holds.
+    """
+    if model == "planar":
+        _, _, _, w2, v1, v3, r1, r3, p1, p3, _ = x
+        o1 = -(p1 / veh.m_bar - v1 - r3 * w2) / period  # eq. 2.38
+        o3 = -(p3 / veh.m_bar - v3 + r1 * w2) / period  # eq. 2.39
+        (z1, z3), F = closed_form_fz_planar(x, veh)
+        om, r_hold = (o1, 0.0, o3), (r1, 0.0, r3)
+        u = _solve2(F, o1 - z1, o3 - z3)  # eq. 3.27
+    else:
+        d1, d2, d3 = r_p_dot3d(x, veh)  # eq. 2.7
+        om = (-d1 / period, -d2 / period, -d3 / period)
+        Z, F = closed_form_fz3d(x, veh)
+        u = _solve3(F, (om[0] - Z[0], om[1] - Z[1], om[2] - Z[2]))  # eq. 3.18
+        r_hold = (x[13], x[14], x[15])
+    return Command(u, 0.0, r_hold, om)
+
+
 # ----------------------------------------------------------------------------- controller
 
 
@@ -317,10 +350,8 @@ class Controller:
         d3 = p3 / mbar - v3 + r1 * w2  # eq. 2.39
         o1 = -cfg.K_p1 * (r1 - r1d) - cfg.K_d1 * d1  # eq. 3.35
         o3 = -cfg.K_p3 * (r3 - r3d) - cfg.K_d3 * d3
-        (z1, z3), ((a, b), (_, c)) = closed_form_fz_planar(x, self.veh)
-        b1, b3 = o1 - z1, o3 - z3  # eq. 3.27
-        det = a * c - b * b
-        u = ((c * b1 - b * b3) / det, 0.0, (a * b3 - b * b1) / det)
+        (z1, z3), F = closed_form_fz_planar(x, self.veh)
+        u = _solve2(F, o1 - z1, o3 - z3)  # eq. 3.27
         return Command(u, self._u4(m_b, m_bd), (r1d, 0.0, r3d), (o1, 0.0, o3))
 
 

@@ -14,7 +14,9 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
+from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 from glider_ros.model.control import ControlConfig
 from glider_ros.model.guidance import GuidanceConfig
@@ -30,6 +32,8 @@ from glider_ros.model.params import (
 )
 
 __all__ = [
+    "OPTIONAL_SECTIONS",
+    "SECTIONS",
     "InitialConfig",
     "Scenario",
     "ScenarioInfo",
@@ -39,6 +43,7 @@ __all__ = [
     "config_dir",
     "list_scenarios",
     "load_scenario",
+    "scenario_from_parameters",
     "scenario_path",
 ]
 
@@ -200,31 +205,71 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     if not vpath.is_absolute():
         vpath = spath.resolve().parent.parent / vpath
     merged = merge_parameter_files(vpath, spath)
-    src = f"{vpath} + {spath}"
-    known = {"vehicle", "control", "guidance", "timing", "scenario", "initial", "target",
-             "schedule"}
-    unknown = sorted(set(merged) - known)
+    return scenario_from_parameters(merged, f"{vpath} + {spath}", files=(vpath, spath))
+
+
+#: sections of merged scenario parameters -> the dataclass each is read into
+SECTIONS: dict[str, type] = {
+    "scenario": ScenarioInfo,
+    "vehicle": Vehicle,
+    "control": ControlConfig,
+    "guidance": GuidanceConfig,
+    "timing": TimingConfig,
+    "initial": InitialConfig,
+    "target": TargetConfig,
+    "schedule": ScheduleConfig,
+}
+#: sections a scenario may leave out (it has a target or a schedule; initial has defaults)
+OPTIONAL_SECTIONS = frozenset({"initial", "target", "schedule"})
+
+
+def scenario_from_parameters(merged: Mapping[str, Any], source: str,
+                             files: tuple[Path, Path] | None = None) -> Scenario:
+    """Validate merged parameters (vehicle file, then scenario file) into a :class:`Scenario`.
+
+    Used by :func:`load_scenario` and by the nodes (their declared ROS parameters).
+
+    Parameters
+    ----------
+    merged
+        Section name -> key -> value; ``initial`` may be absent (defaults), and exactly one
+        of ``target`` and ``schedule`` must be given.
+    source
+        Names the parameters in error messages (``<source>: ...``).
+    files
+        (vehicle file, scenario file) recorded in the result; default ``source`` twice.
+
+    Raises
+    ------
+    GliderConfigError
+        Any missing, unknown or invalid key or section.
+    """
+    unknown = sorted(set(merged) - set(SECTIONS))
     if unknown:
-        raise GliderConfigError(f"{src}: unknown section(s) {unknown} (known: {sorted(known)})")
+        raise GliderConfigError(f"{source}: unknown section(s) {unknown} (known: "
+                                f"{sorted(SECTIONS)})")
     target = schedule = None
     if merged.get("target") is not None:
-        target = section_to_dataclass(TargetConfig, merged["target"], src, "target")
+        target = section_to_dataclass(TargetConfig, merged["target"], source, "target")
     if merged.get("schedule") is not None:
-        schedule = section_to_dataclass(ScheduleConfig, merged["schedule"], src, "schedule")
+        schedule = section_to_dataclass(ScheduleConfig, merged["schedule"], source,
+                                        "schedule")
     if (target is None) == (schedule is None):
-        raise GliderConfigError(f"{src}: give exactly one of the sections 'target' and "
+        raise GliderConfigError(f"{source}: give exactly one of the sections 'target' and "
                                 "'schedule'")
     sc = Scenario(
-        info=info,
-        vehicle=vehicle_from_parameters(merged, src),
-        control=section_to_dataclass(ControlConfig, merged.get("control"), src, "control"),
-        guidance=section_to_dataclass(GuidanceConfig, merged.get("guidance"), src, "guidance"),
-        timing=section_to_dataclass(TimingConfig, merged.get("timing"), src, "timing"),
-        initial=section_to_dataclass(InitialConfig, merged.get("initial", {}), src, "initial"),
+        info=section_to_dataclass(ScenarioInfo, merged.get("scenario"), source, "scenario"),
+        vehicle=vehicle_from_parameters(merged, source),
+        control=section_to_dataclass(ControlConfig, merged.get("control"), source, "control"),
+        guidance=section_to_dataclass(GuidanceConfig, merged.get("guidance"), source,
+                                      "guidance"),
+        timing=section_to_dataclass(TimingConfig, merged.get("timing"), source, "timing"),
+        initial=section_to_dataclass(InitialConfig, merged.get("initial", {}), source,
+                                     "initial"),
         target=target,
         schedule=schedule,
-        files=(vpath, spath),
+        files=files if files is not None else (Path(source), Path(source)),
     )
     if sc.info.time_limit < sc.timing.control_period or not math.isfinite(sc.info.time_limit):
-        raise GliderConfigError(f"{src}: scenario.time_limit must exceed one control period")
+        raise GliderConfigError(f"{source}: scenario.time_limit must exceed one control period")
     return sc

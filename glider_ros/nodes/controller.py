@@ -15,14 +15,12 @@ reported once, and again when they are fresh.
 
 from __future__ import annotations
 
-import sys
 import time
 
 from builtin_interfaces.msg import Time
 from glider_msgs.msg import ActuatorCommand, GlideSetpoint, InternalState
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
 
 from glider_ros.model.guidance import Setpoint
 from glider_ros.model.simulate import build_mission
@@ -36,13 +34,7 @@ from glider_ros.ros.conversions import (
     stamp_to_ns,
     state_from_messages,
 )
-from glider_ros.ros.node_params import (
-    NodeParam,
-    TimerStats,
-    declare_node_parameters,
-    declare_scenario,
-    run_node,
-)
+from glider_ros.ros.node_params import GliderNode, NodeParam, TimerStats, run_node
 
 PARAMS = (
     NodeParam('lockstep', False, 'answer each state sample, waiting for the due set-point'),
@@ -51,20 +43,14 @@ PARAMS = (
 )
 
 
-class ControllerNode(Node):
+class ControllerNode(GliderNode):
     """The glider controller (module docstring)."""
 
     def __init__(self) -> None:
-        super().__init__('controller', namespace='/glider')
-        self.sc = declare_scenario(self)
-        p = declare_node_parameters(self, PARAMS)
-        self.lockstep: bool = p['lockstep']
-        self.stale_timeout: float = p['stale_timeout']
+        super().__init__('controller', PARAMS)
+        self.stale_timeout: float = self.params['stale_timeout']
         loop = build_mission(self.sc).loop
         self.controller = loop.controller
-        self.planar = self.sc.info.model == 'planar'
-        self.period_ns = round(self.sc.timing.control_period * 1e9)
-        self.every = self.sc.timing.guidance_every
         self.setpoint: Setpoint = loop.setpoint
         self._sp_ns = -1
         self._odom: Odometry | None = None
@@ -78,10 +64,9 @@ class ControllerNode(Node):
         self.create_subscription(Odometry, 'odom', self._on_odom, qos.STATE)
         self.create_subscription(InternalState, 'internal_state', self._on_internal, qos.STATE)
         self.create_subscription(GlideSetpoint, 'setpoint', self._on_setpoint, qos.SETPOINT)
-        self.stats: TimerStats | None = None
         if not self.lockstep:
-            self.stats = TimerStats()
-            self.create_timer(self.sc.timing.control_period, self._on_timer)
+            self.stats = TimerStats('control timer')
+            self.create_timer(self.period, self._on_timer)
         self.create_timer(0.25, self._on_watch, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(
             f'controller up: {self.sc.info.model} model, '
@@ -166,12 +151,6 @@ class ControllerNode(Node):
             elif age <= self.stale_timeout and topic in self._stale:
                 self._stale.discard(topic)
                 self.get_logger().info(f'input {topic} fresh again')
-
-    def close(self) -> None:
-        """Print the timer statistics (used by bench/bench_graph.py)."""
-        if self.stats is not None:
-            print(f'[{self.get_fully_qualified_name()}] {self.stats.report("control timer")}',
-                  file=sys.stderr, flush=True)
 
 
 def main(args: list[str] | None = None) -> int:

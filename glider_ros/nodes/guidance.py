@@ -1,8 +1,9 @@
 """Guidance node: the model's mission guidance (2D sector-of-sight, 3D boundary/cylinder/LOS).
 
-Takes a target on ``target`` (geometry_msgs/PointStamped) or the ``set_target`` service, in
-frame ``odom`` (ENU) or ``odom_ned`` (NED).  A target that is not finite, in another frame, or
-outside the operating area (horizontal distance from the ``odom`` origin above
+Takes a target on ``target`` (geometry_msgs/PointStamped) or the ``set_target`` service
+(offered from the first ``odom`` on, once the glider's position is known), in frame ``odom``
+(ENU) or ``odom_ned`` (NED).  A target that is not finite, in another frame, or outside the
+operating area (horizontal distance from the ``odom`` origin above
 ``operating_radius``, or depth outside [0, guidance.d_max]) is refused (service:
 ``accepted=false`` and the reason; topic: one logged error) and the mission in flight goes on
 untouched.  A new target during a mission re-plans from where the glider is.
@@ -11,13 +12,13 @@ Publishes ``setpoint`` and ``guidance_status`` every guidance period of a missio
 - real time: on a timer on sim time (``timing.guidance_period``) from the latest ``odom``;
 - lockstep: on the ``odom`` sample t_k with k % guidance_every == 0, once per sample, so the
   controller (which waits for it) flies the headless sequence.
-The node also reports when ``actuator_cmd`` stops during a mission (a lost controller).
+The node also reports when the simulator steps without ``actuator_cmd`` during a mission (a
+lost controller).
 """
 
 from __future__ import annotations
 
 import math
-import sys
 import time
 
 from geometry_msgs.msg import PointStamped
@@ -25,7 +26,6 @@ from glider_msgs.msg import ActuatorCommand, GlideSetpoint, GuidanceStatus
 from glider_msgs.srv import SetTarget
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
 
 from glider_ros.model.guidance import MissionState
 from glider_ros.model.simulate import build_mission
@@ -40,45 +40,34 @@ from glider_ros.ros.conversions import (
     target_point_enu,
     target_to_ned,
 )
-from glider_ros.ros.node_params import (
-    NodeParam,
-    TimerStats,
-    declare_node_parameters,
-    declare_scenario,
-    run_node,
-)
+from glider_ros.ros.node_params import GliderNode, NodeParam, TimerStats, run_node
 
 PARAMS = (
     NodeParam('lockstep', False, 'compute on each due odom sample instead of a timer'),
     NodeParam('operating_radius', 2000.0, 'targets farther than this from the odom origin '
               '(horizontal) are refused [m]', 1.0, 1e6),
-    NodeParam('controller_timeout', 2.0, 'wall time without actuator_cmd during a mission '
-              'before the controller is reported lost [s]', 0.1, 60.0),
+    NodeParam('controller_timeout', 2.0, 'wall time the simulator steps without actuator_cmd '
+              'during a mission before the controller is reported lost [s]', 0.1, 60.0),
     NodeParam('odom_frame', 'odom', 'world frame id (ENU) of targets and status'),
     NodeParam('ned_frame', 'odom_ned', 'world frame id (NED) accepted for targets'),
 )
 _ACTIVE = (MissionState.TRANSIT, MissionState.SURFACING)
+WATCH_PERIOD = 0.25  # s wall, at most: controller watchdog
 #: guidance_status message once the glider's position is known (targets are taken from then)
 READY_MESSAGE = 'idle: glider position known, waiting for a target'
 # the guidance reads position and attitude only; the rest of X3 is not on odom
 _NOT_ON_ODOM = [math.nan] * 7
 
 
-class GuidanceNode(Node):
+class GuidanceNode(GliderNode):
     """The glider guidance (module docstring)."""
 
     def __init__(self) -> None:
-        super().__init__('guidance', namespace='/glider')
-        self.sc = declare_scenario(self)
-        p = declare_node_parameters(self, PARAMS)
-        self.lockstep: bool = p['lockstep']
+        super().__init__('guidance', PARAMS)
+        p = self.params
         self.radius: float = p['operating_radius']
         self.odom_frame, self.ned_frame = p['odom_frame'], p['ned_frame']
         self.guidance = build_mission(self.sc).loop.guidance
-        self.planar = self.sc.info.model == 'planar'
-        self.period = self.sc.timing.control_period
-        self.period_ns = round(self.period * 1e9)
-        self.every = self.sc.timing.guidance_every
         self._odom: Odometry | None = None
         self._last_k = -1
         self._n_events = 0
@@ -87,20 +76,22 @@ class GuidanceNode(Node):
         self._sp_msg = GlideSetpoint()
         self._controller_lost = False
         self._controller_timeout: float = p['controller_timeout']
-        self._cmd_wall = time.monotonic()
+        self._watch_period = min(WATCH_PERIOD, self._controller_timeout / 4)
+        self._last_watch = time.monotonic()
+        self._cmd_seen = self._odom_seen = False  # since the last watch tick
+        self._silent = 0.0  # wall s the simulator stepped without any actuator_cmd
         self.pub_sp = self.create_publisher(GlideSetpoint, 'setpoint', qos.SETPOINT)
         self.pub_status = self.create_publisher(GuidanceStatus, 'guidance_status', qos.STATUS)
         self.create_subscription(Odometry, 'odom', self._on_odom, qos.STATE)
         self.create_subscription(PointStamped, 'target', self._on_target, qos.TARGET)
-        self.create_service(SetTarget, 'set_target', self._on_set_target)
-        # raw: only the arrival time matters (controller watchdog), no deserialization
+        # raw: only that one arrived matters (controller watchdog), no deserialization
         self.create_subscription(ActuatorCommand, 'actuator_cmd', self._on_command, qos.COMMAND,
                                  raw=True)
-        self.stats: TimerStats | None = None
         if not self.lockstep:
-            self.stats = TimerStats()
+            self.stats = TimerStats('guidance timer')
             self.create_timer(self.sc.timing.guidance_period, self._on_timer)
-        self.create_timer(0.5, self._on_watch, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.create_timer(self._watch_period, self._on_watch,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.publish_status()
         self.get_logger().info(
             f'guidance up: {self.sc.info.model} model, '
@@ -119,7 +110,11 @@ class GuidanceNode(Node):
     def _on_odom(self, msg: Odometry) -> None:
         first = self._odom is None
         self._odom = msg
+        self._odom_seen = True
         if first:
+            # offered only now: a client waiting for the service (ros2 service call) would
+            # otherwise call as soon as the node is up, before any odom, and be refused
+            self.create_service(SetTarget, 'set_target', self._on_set_target)
             self._message = READY_MESSAGE
             self.publish_status()
         if not self.lockstep or self.guidance.mission_state not in _ACTIVE:
@@ -187,7 +182,7 @@ class GuidanceNode(Node):
         replan = self.guidance.mission_state in _ACTIVE
         self.guidance.set_target(t, p, x)
         self._last_k = -1
-        self._cmd_wall = time.monotonic()
+        self._silent = 0.0
         self._message = (f'{"re-planned" if replan else "mission started"} at t = {t:.1f} s '
                          f'to {_fmt(p)} m NED')
         self.get_logger().info(self._message)
@@ -215,24 +210,31 @@ class GuidanceNode(Node):
     # ------------------------------------------------------------------ watch
 
     def _on_command(self, _msg: bytes) -> None:
-        self._cmd_wall = time.monotonic()
+        self._cmd_seen = True
 
     def _on_watch(self) -> None:
-        """Report a lost controller (no actuator_cmd on wall time) during a mission."""
-        age = time.monotonic() - self._cmd_wall
-        lost = self.guidance.mission_state in _ACTIVE and age > self._controller_timeout
+        """Report a lost controller during a mission: the simulator steps, no actuator_cmd.
+
+        Only wall time in which odom arrived counts: when the whole graph pauses (the
+        simulator stalled or halted, so sim time stops and nobody is due a command) or this
+        node itself was not scheduled (a tick late by more than half the timeout: messages
+        that arrived meanwhile may still be queued behind it) the evidence is neither way.
+        """
+        now = time.monotonic()
+        gap, self._last_watch = now - self._last_watch, now
+        if self._cmd_seen or self.guidance.mission_state not in _ACTIVE:
+            self._silent = 0.0
+        elif self._odom_seen and gap - self._watch_period <= self._controller_timeout / 2:
+            self._silent += gap
+        self._cmd_seen = self._odom_seen = False
+        lost = self._silent >= self._controller_timeout
         if lost and not self._controller_lost:
-            self.get_logger().error(f'controller lost: no actuator_cmd for {age:.1f} s; the '
-                                    'simulator holds the actuators')
+            self.get_logger().error(
+                f'controller lost: the simulator stepped {self._silent:.1f} s without '
+                'actuator_cmd; it holds the actuators')
         elif not lost and self._controller_lost:
             self.get_logger().info('controller back: actuator_cmd flowing again')
         self._controller_lost = lost
-
-    def close(self) -> None:
-        """Print the timer statistics (used by bench/bench_graph.py)."""
-        if self.stats is not None:
-            print(f'[{self.get_fully_qualified_name()}] {self.stats.report("guidance timer")}',
-                  file=sys.stderr, flush=True)
 
 
 def _fmt(v: object) -> str:

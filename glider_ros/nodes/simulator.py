@@ -14,27 +14,25 @@ Modes (parameter ``lockstep``):
   then integrates: the same sequence as the headless loop, as fast as the graph allows
   (``real_time_factor`` > 0 caps the pace, 0 = no cap).
 
-With no command for the period within ``command_timeout`` (wall s), the actuators lock: the
-pump stops (u4 = 0) and the shifter holds the movable mass (its velocity relative to the hull
-is driven to zero within one period), and the node says so once; in lockstep it then steps at
-wall speed until commands come back.  A non-finite or diverging state stops the integration.
+With no command for the period within ``command_timeout`` (wall s, not counting time this
+node itself was not scheduled), the actuators lock (``model.control.locked_command``): the
+pump stops (u4 = 0) and the shifter holds the movable mass (its velocity relative to the
+hull is driven to zero within one period), and the node says so once; in lockstep it then
+steps at wall speed until commands come back.  A non-finite or diverging state stops the
+integration.
 """
 
 from __future__ import annotations
 
 import math
-import sys
 import time
 
-import numpy as np
 from glider_msgs.msg import ActuatorCommand, GuidanceStatus, InternalState
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 
-from glider_ros.model.control import Command, closed_form_fz3d, closed_form_fz_planar
-from glider_ros.model.dynamics import r_p_dot3d
+from glider_ros.model.control import Command, locked_command
 from glider_ros.model.simulate import build_mission
 from glider_ros.ros import qos
 from glider_ros.ros.conversions import (
@@ -45,13 +43,7 @@ from glider_ros.ros.conversions import (
     planar_to_3d,
     stamp_to_ns,
 )
-from glider_ros.ros.node_params import (
-    NodeParam,
-    TimerStats,
-    declare_node_parameters,
-    declare_scenario,
-    run_node,
-)
+from glider_ros.ros.node_params import GliderNode, NodeParam, TimerStats, run_node
 
 PARAMS = (
     NodeParam('lockstep', False, 'wait each control period for the command stamped for it'),
@@ -73,14 +65,12 @@ RESEND_AFTER = 0.25  # s wall: lockstep republishes a sample not answered by the
 _ACTIVE = (GuidanceStatus.STATE_TRANSIT, GuidanceStatus.STATE_SURFACING)
 
 
-class SimulatorNode(Node):
+class SimulatorNode(GliderNode):
     """The glider simulator (module docstring)."""
 
     def __init__(self) -> None:
-        super().__init__('simulator', namespace='/glider')
-        self.sc = declare_scenario(self)
-        p = declare_node_parameters(self, PARAMS)
-        self.lockstep: bool = p['lockstep']
+        super().__init__('simulator', PARAMS)
+        p = self.params
         self.rtf: float = p['real_time_factor']
         if self.rtf == 0.0 and not self.lockstep:
             self.rtf = 1.0
@@ -89,9 +79,6 @@ class SimulatorNode(Node):
         self.odom_frame, self.base_frame = p['odom_frame'], p['base_frame']
         loop = build_mission(self.sc).loop
         self.loop = loop
-        self.planar = self.sc.info.model == 'planar'
-        self.period = self.sc.timing.control_period
-        self.period_ns = round(self.period * 1e9)
         self.x: tuple[float, ...] = loop.x
         self.k = 0
         self.u4 = 0.0
@@ -110,10 +97,13 @@ class SimulatorNode(Node):
         self.create_subscription(ActuatorCommand, 'actuator_cmd', self._on_command, qos.COMMAND)
         self.create_subscription(GuidanceStatus, 'guidance_status', self._on_status, qos.STATUS)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.stats = TimerStats() if self.rtf > 0.0 else None
+        self._tick_period = self.period / self.rtf if self.rtf > 0.0 else math.inf
+        self._watch_period = min(0.1, p['idle_period'])
+        self._last_tick = self._last_watch = time.monotonic()
         if self.rtf > 0.0:
-            self.create_timer(self.period / self.rtf, self._on_tick, clock=steady)
-        self.create_timer(min(0.1, p['idle_period']), self._on_watch, clock=steady)
+            self.stats = TimerStats('step timer')
+            self.create_timer(self._tick_period, self._on_tick, clock=steady)
+        self.create_timer(self._watch_period, self._on_watch, clock=steady)
         self._idle_period = p['idle_period']
         self._last_idle = -math.inf
         self.publish_state()
@@ -177,25 +167,10 @@ class SimulatorNode(Node):
             return f'diverged (body rate {rate:.3g} rad/s > max_rate {self.max_rate:g})'
         return ''
 
-    def locked_command(self) -> tuple[tuple[float, float, float], float]:
-        """Force that stops the movable mass relative to the hull within one period, no pump.
-
-        From r_P'' = Z + F u (thesis eqs. 3.18/3.27) with r_P'' = -r_P' / control_period.
-        """
-        x, veh = self.x, self.sc.vehicle
-        if self.planar:
-            _, _, _, w2, v1, v3, r1, r3, p1, p3, _ = x
-            d1 = p1 / veh.m_bar - v1 - r3 * w2  # eq. 2.38
-            d3 = p3 / veh.m_bar - v3 + r1 * w2  # eq. 2.39
-            (z1, z3), f = closed_form_fz_planar(x, veh)
-            u1, u3 = np.linalg.solve(np.array(f), [-d1 / self.period - z1,
-                                                   -d3 / self.period - z3])
-            return (float(u1), 0.0, float(u3)), 0.0
-        d = r_p_dot3d(x, veh)
-        z, f = closed_form_fz3d(x, veh)
-        rhs = [-di / self.period - zi for di, zi in zip(d, z, strict=True)]
-        u = np.linalg.solve(np.array(f), rhs)
-        return (float(u[0]), float(u[1]), float(u[2])), 0.0
+    def step_locked(self) -> None:
+        """Step one period with the actuators locked (model.control.locked_command)."""
+        cmd = locked_command(self.x, self.sc.vehicle, self.sc.info.model, self.period)
+        self.step(cmd.u, cmd.u4)
 
     def _lock(self, why: str) -> None:
         if not self.locked:
@@ -256,6 +231,12 @@ class SimulatorNode(Node):
         """
         if self.stats is not None:
             self.stats.tick()
+        now = time.monotonic()
+        late = now - self._last_tick - self._tick_period
+        self._last_tick = now
+        if late > self.command_timeout / 2:
+            # this node was not scheduled: that time does not count against the command
+            self._cmd_wall += late
         for _ in range(MAX_CATCH_UP):
             if not self.running or self.halted or not self._behind():
                 return
@@ -271,14 +252,22 @@ class SimulatorNode(Node):
                 # before the first command of a mission the actuators hold silently
                 if now - self._run_since > self.command_timeout or cmd is not None:
                     self._lock(f'no actuator command for {self.command_timeout:g} s')
-                self.step(*self.locked_command())
+                self.step_locked()
                 continue
             self._unlock()
             self.step(cmd[1], cmd[2])
 
     def _on_watch(self) -> None:
-        """Steady 10 Hz watchdog: idle republishing, lockstep command timeout."""
+        """Steady 10 Hz watchdog: idle republishing, lockstep command timeout.
+
+        A tick late by more than half the command timeout means this node was not scheduled:
+        the command may be queued behind the tick, so the wait for it starts again instead of
+        locking the actuators.
+        """
         now = time.monotonic()
+        if now - self._last_watch - self._watch_period > self.command_timeout / 2:
+            self._wait_since = now
+        self._last_watch = now
         if not self.running or self.halted:
             if now - self._last_idle >= self._idle_period:
                 self._last_idle = now
@@ -291,13 +280,7 @@ class SimulatorNode(Node):
         if self.lockstep and waited > (self.period if self.locked else self.command_timeout):
             self._lock(f'no actuator command for period t = {self.k * self.period:.1f} s '
                        f'within {self.command_timeout:g} s')
-            self.step(*self.locked_command())
-
-    def close(self) -> None:
-        """Log the timer statistics (used by bench/bench_graph.py)."""
-        if self.stats is not None:
-            print(f'[{self.get_fully_qualified_name()}] {self.stats.report("step timer")}',
-                  file=sys.stderr, flush=True)
+            self.step_locked()
 
 
 def main(args: list[str] | None = None) -> int:

@@ -8,7 +8,8 @@ are compared with the declared names and any extra key refuses the start, as doe
 key, a wrong type (``1`` for a double) or a value the model's checks reject.  A refusal is one
 line on stderr naming the parameter and why, and exit status 2 (:func:`run_node`).
 
-Also here, shared by the three nodes: :class:`TimerStats` (timer jitter on wall time).
+Also here, shared by the three nodes: :class:`GliderNode` (the common start of their
+construction) and :class:`TimerStats` (timer jitter on wall time).
 """
 
 from __future__ import annotations
@@ -20,7 +21,6 @@ import sys
 import time
 import typing
 from collections.abc import Callable, Sequence
-from pathlib import Path
 from typing import Any
 
 import rclpy
@@ -32,37 +32,14 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
 
-from glider_ros.model.control import ControlConfig
-from glider_ros.model.guidance import GuidanceConfig
-from glider_ros.model.params import (
-    NON_NEGATIVE,
-    POSITIVE,
-    GliderConfigError,
-    Vehicle,
-    section_to_dataclass,
-)
+from glider_ros.model.params import NON_NEGATIVE, POSITIVE, GliderConfigError
 from glider_ros.model.scenario import (
-    InitialConfig,
+    OPTIONAL_SECTIONS,
+    SECTIONS,
     Scenario,
-    ScenarioInfo,
-    ScheduleConfig,
-    TargetConfig,
-    TimingConfig,
+    scenario_from_parameters,
 )
 
-#: sections of the parameter files -> the model dataclass each is read into
-SECTIONS: dict[str, type] = {
-    'scenario': ScenarioInfo,
-    'vehicle': Vehicle,
-    'control': ControlConfig,
-    'guidance': GuidanceConfig,
-    'timing': TimingConfig,
-    'initial': InitialConfig,
-    'target': TargetConfig,
-    'schedule': ScheduleConfig,
-}
-#: sections a scenario may leave out (a scenario has a target or a schedule)
-OPTIONAL_SECTIONS = frozenset({'initial', 'target', 'schedule'})
 #: parameters rclpy itself declares
 _BUILTIN = frozenset({'use_sim_time', 'start_type_description_service'})
 
@@ -193,26 +170,9 @@ def declare_scenario(node: Node) -> Scenario:
         sections[section] = values
     src = f'node {node.get_fully_qualified_name()} parameters'
     try:
-        return _scenario_from_sections(sections, src)
+        return scenario_from_parameters(sections, src)
     except GliderConfigError as exc:
         raise GliderConfigError(str(exc).replace(f'{src}: ', 'parameter ', 1)) from None
-
-
-def _scenario_from_sections(s: dict[str, dict[str, Any]], src: str) -> Scenario:
-    def build(section: str) -> Any:
-        return section_to_dataclass(SECTIONS[section], s[section], src, section)
-
-    if ('target' in s) == ('schedule' in s):
-        raise GliderConfigError(f"{src}: give exactly one of the sections 'target' and "
-                                "'schedule'")
-    return Scenario(
-        info=build('scenario'), vehicle=build('vehicle'), control=build('control'),
-        guidance=build('guidance'), timing=build('timing'),
-        initial=build('initial') if 'initial' in s else InitialConfig(),
-        target=build('target') if 'target' in s else None,
-        schedule=build('schedule') if 'schedule' in s else None,
-        files=(Path(src), Path(src)),
-    )
 
 
 def declare_node_parameters(node: Node, params: Sequence[NodeParam]) -> dict[str, Any]:
@@ -289,10 +249,48 @@ def run_node(factory: Callable[[], Node], prog: str, args: list[str] | None = No
     return 0
 
 
-class TimerStats:
-    """Wall-clock (monotonic) intervals between a timer's callbacks, for the jitter report."""
+class GliderNode(Node):
+    """A glider node in namespace ``/glider``: scenario and own parameters declared and read.
 
-    def __init__(self) -> None:
+    Parameters
+    ----------
+    name
+        Node name.
+    params
+        The node's own parameters; the first is ``lockstep`` (bool).
+
+    Attributes: ``sc`` (:class:`Scenario`), ``params`` (own values by name), ``lockstep``,
+    ``planar``, ``period`` (control period, s), ``period_ns``, ``every`` (control periods per
+    guidance period) and ``stats`` (a :class:`TimerStats` of the node's fixed-rate timer, or
+    None), reported by :meth:`close`.
+    """
+
+    def __init__(self, name: str, params: Sequence[NodeParam]) -> None:
+        super().__init__(name, namespace='/glider')
+        self.sc = declare_scenario(self)
+        self.params = declare_node_parameters(self, params)
+        self.lockstep: bool = self.params['lockstep']
+        self.planar = self.sc.info.model == 'planar'
+        self.period = self.sc.timing.control_period
+        self.period_ns = round(self.period * 1e9)
+        self.every = self.sc.timing.guidance_every
+        self.stats: TimerStats | None = None
+
+    def close(self) -> None:
+        """Print the timer statistics on stderr (read by bench/bench_graph.py)."""
+        if self.stats is not None:
+            print(f'[{self.get_fully_qualified_name()}] {self.stats.report()}',
+                  file=sys.stderr, flush=True)
+
+
+class TimerStats:
+    """Wall-clock (monotonic) intervals between a timer's callbacks, for the jitter report.
+
+    ``what`` names the timer in the report (``step timer``, ``control timer`` ...).
+    """
+
+    def __init__(self, what: str) -> None:
+        self.what = what
         self._last: float | None = None
         self._n = 0
         self._sum = 0.0
@@ -312,10 +310,10 @@ class TimerStats:
             self._max = max(self._max, dt)
         self._last = now
 
-    def report(self, what: str) -> str:
+    def report(self) -> str:
         """One line ``<what> intervals: n=.. mean=.. std=.. min=.. max=..`` (wall s)."""
         n = max(self._n, 1)
         mean = self._sum / n
         std = math.sqrt(max(self._sum2 / n - mean * mean, 0.0))
-        return (f'{what} intervals: n={self._n} mean={mean:.6f} std={std:.6f} '
+        return (f'{self.what} intervals: n={self._n} mean={mean:.6f} std={std:.6f} '
                 f'min={self._min:.6f} max={self._max:.6f}')
