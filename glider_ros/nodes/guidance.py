@@ -142,8 +142,11 @@ class GuidanceNode(GliderNode):
         self.pub_sp.publish(setpoint_to_msg(sp, stamp, self._sp_msg))
         events = self.guidance.events
         for ev in events[self._n_events:]:
-            data = ', '.join(f'{k}={_fmt(v)}' for k, v in ev.data.items())
-            self._message = f't = {ev.t:.1f} s: {ev.kind} {data}'.strip()
+            if ev.kind == 'mode':
+                data = f"{ev.data.get('mode')} (was {ev.data.get('previous')})"
+            else:
+                data = ', '.join(f'{k}={_fmt(v)}' for k, v in ev.data.items())
+            self._message = f"t = {ev.t:.1f} s: {ev.kind.replace('_', ' ')} {data}".strip()
             self.get_logger().info(self._message)
         self._n_events = len(events)
         self.publish_status()
