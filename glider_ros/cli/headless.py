@@ -15,34 +15,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 import time
-from typing import Any
 
+from glider_ros.cli.output import fmt, jsonable
 from glider_ros.model.params import GliderConfigError
 from glider_ros.model.scenario import list_scenarios, load_scenario
 from glider_ros.model.simulate import build_mission
-
-
-def _fmt(v: Any) -> str:
-    if isinstance(v, float):
-        return f"{v:.4g}" if abs(v) < 1e4 else f"{v:.1f}"
-    if isinstance(v, (list, tuple)):
-        return "(" + ", ".join(_fmt(c) for c in v) + ")"
-    if isinstance(v, dict):
-        return ", ".join(f"{k}={_fmt(c)}" for k, c in v.items())
-    return str(v)
-
-
-def _jsonable(v: Any) -> Any:
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    if isinstance(v, dict):
-        return {k: _jsonable(c) for k, c in v.items()}
-    if isinstance(v, (list, tuple)):
-        return [_jsonable(c) for c in v]
-    return v
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -77,20 +56,20 @@ def main(argv: list[str] | None = None) -> int:
         doc = {"scenario": sc.name, "model": sc.info.model, "integrator": args.integrator,
                "wall_time_s": wall, "real_time_factor": sim / wall if wall > 0 else None,
                "events": events, "metrics": res.metrics}
-        print(json.dumps(_jsonable(doc), indent=2, default=str))
+        print(json.dumps(jsonable(doc), indent=2, default=str))
         return 0
     print(f"scenario {sc.name} ({sc.info.model}): {sc.info.description}")
     print("events:")
     for e in events:
         rest = {k: v for k, v in e.items() if k not in ("t_s", "kind")}
-        print(f"  {e['t_s']:9.1f} s  {e['kind']:<16} {_fmt(rest)}")
+        print(f"  {e['t_s']:9.1f} s  {e['kind']:<16} {fmt(rest)}")
     print("metrics:")
     for k, v in res.metrics.items():
         if k == "switches":
             for s in v:
-                print(f"  switch              {_fmt(s)}")
+                print(f"  switch              {fmt(s)}")
             continue
-        print(f"  {k:<28} {_fmt(v)}")
+        print(f"  {k:<28} {fmt(v)}")
     print(f"wall {wall:.2f} s, real-time factor {sim / wall:.0f}x")
     return 0
 

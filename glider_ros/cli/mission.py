@@ -42,6 +42,7 @@ from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 from rclpy.task import Future
 
+from glider_ros.cli.output import fmt, jsonable
 from glider_ros.isolation import start_process, stop_process
 from glider_ros.model.guidance import GlideMode, GuidanceEvent, MissionState
 from glider_ros.model.metrics import mission_metrics
@@ -436,24 +437,8 @@ def _tail(path: Path, n: int = 15) -> str:
         return '(no log)'
 
 
-def _jsonable(v: Any) -> Any:
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    if isinstance(v, dict):
-        return {k: _jsonable(c) for k, c in v.items()}
-    if isinstance(v, (list, tuple)):
-        return [_jsonable(c) for c in v]
-    if isinstance(v, np.generic):
-        return v.item()
-    return v
 
 
-def _fmt(v: Any) -> str:
-    if isinstance(v, float):
-        return f'{v:.4g}' if abs(v) < 1e4 else f'{v:.1f}'
-    if isinstance(v, (list, tuple)):
-        return '(' + ', '.join(_fmt(c) for c in v) + ')'
-    return str(v)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -513,7 +498,7 @@ def main(argv: list[str] | None = None) -> int:
     figures: list[Path] = []
     if run_dir is not None:
         (run_dir / 'summary.json').write_text(
-            json.dumps(_jsonable(summary), indent=2, default=str) + '\n')
+            json.dumps(jsonable(summary), indent=2, default=str) + '\n')
         if summary['bag'] and not args.no_analyze:
             if not args.json:
                 print('analysing the bag ...', file=sys.stderr)
@@ -523,14 +508,14 @@ def main(argv: list[str] | None = None) -> int:
                 print(f'glider-mission: {exc}', file=sys.stderr)
         summary['analysis'] = [str(f) for f in figures]
     if args.json:
-        print(json.dumps(_jsonable(summary), indent=2, default=str))
+        print(json.dumps(jsonable(summary), indent=2, default=str))
     else:
         print(f'scenario {sc.name} ({sc.info.model}) through the graph, {summary["mode"]}: '
               f'stopped by {summary["stopped_by"]} after {summary["wall_time_s"]:.1f} s wall, '
               f'real-time factor {summary["real_time_factor"] or 0:.0f}x')
         print('metrics:')
         for k, v in summary['metrics'].items():
-            print(f'  {k:<28} {_fmt(v)}')
+            print(f'  {k:<28} {fmt(v)}')
         if run_dir is not None:
             print(f'run: {run_dir}  (bag/, vehicle.yaml, scenario.yaml, summary.json, logs/)')
         for path in figures:
