@@ -61,6 +61,10 @@ from glider_ros.ros.conversions import (
 
 DEFAULT_SCENARIO = 'aligned_3d'
 NODES = ('simulator', 'controller', 'guidance')
+#: topics the recorder must have subscribed before the target is sent
+RECORDED_TOPICS = ('/clock', 'odom', 'internal_state', 'actuator_cmd', 'setpoint',
+                   'guidance_status')
+RECORDER_NODE = 'recorder'
 UP_TIMEOUT = 60.0  # s wall: the nodes must be up by then (slow, loaded machines)
 
 
@@ -199,16 +203,20 @@ class MissionWatch(Node):
             self._complete_ns = stamp_to_ns(msg.header.stamp)
         self._state, self._mode = state, mode
 
-    def graph_up(self, readers: int = 3) -> bool:
-        """Simulator, controller and guidance discovered, the service ready, and guidance
-        knowing the glider's position; ``readers`` of odom (controller, guidance, this node
-        and the recorder if any)."""
+    def graph_up(self, recorder: bool) -> bool:
+        """Simulator, controller and guidance discovered, the service ready, guidance
+        knowing the glider's position, and (``recorder``) the recorder subscribed to every
+        topic of the graph, so that the bag has the mission from its first period."""
         ready = self.status is not None and (self.status.message == READY_MESSAGE
                                              or self.status.mission_state != 0)
-        return (ready and bool(self._raw_odom) and self.client.service_is_ready()
-                and self.count_publishers(self.resolve_topic_name('actuator_cmd')) >= 1
-                and self.count_publishers(self.resolve_topic_name('setpoint')) >= 1
-                and self.count_subscribers(self.resolve_topic_name('odom')) >= readers)
+        up = (ready and bool(self._raw_odom) and self.client.service_is_ready()
+              and self.count_publishers(self.resolve_topic_name('actuator_cmd')) >= 1
+              and self.count_publishers(self.resolve_topic_name('setpoint')) >= 1
+              and self.count_subscribers(self.resolve_topic_name('odom')) >= 3)
+        return up and (not recorder or all(
+            any(info.node_name == RECORDER_NODE for info in
+                self.get_subscriptions_info_by_topic(self.resolve_topic_name(topic)))
+            for topic in RECORDED_TOPICS))
 
     def send_target(self) -> Future:
         """Call set_target with the scenario's target (NED; a schedule sends the origin)."""
@@ -352,8 +360,8 @@ def run(sc: Scenario, *, lockstep: bool, rtf: float, namespace: str, record: boo
                     raise RuntimeError(f'timed out {what}')
                 executor.spin_once(timeout_sec=0.05)
 
-        readers = 4 if 'recorder' in procs else 3
-        spin_until(lambda: watch.graph_up(readers), UP_TIMEOUT, 'waiting for the nodes to come up')
+        spin_until(lambda: watch.graph_up('recorder' in procs), UP_TIMEOUT,
+                   'waiting for the nodes to come up')
         future = watch.send_target()
         spin_until(future.done, 10.0, 'waiting for the set_target response')
         answer = future.result()
