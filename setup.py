@@ -19,6 +19,7 @@ EXECUTABLES = {
     'replay': 'glider_ros.cli.replay:main',
     'analyze': 'glider_ros.cli.analyze:main',
     'recover': 'glider_ros.cli.recover:main',
+    'target': 'glider_ros.cli.target:main',
 }
 
 # `<name>` is what `ros2 run glider_ros <name>` starts (setup.cfg sends scripts to
