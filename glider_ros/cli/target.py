@@ -71,7 +71,8 @@ def main(argv: list[str] | None = None) -> int:
                 return 3
             executor.spin_once(timeout_sec=0.1)
         answer = future.result()
-        print(f"{'accepted' if answer.accepted else 'refused'}: {answer.message}")
+        verdict = 'accepted' if answer.accepted else 'refused'
+        print(f"{verdict}: {answer.message.removeprefix('target refused: ')}")
         return 0 if answer.accepted else 1
     except KeyboardInterrupt:
         return 130
