@@ -15,7 +15,8 @@ Modes (parameter ``lockstep``):
   (``real_time_factor`` > 0 caps the pace, 0 = no cap).
 
 With no command for the period within ``command_timeout`` (wall s, not counting time this
-node itself was not scheduled), the actuators lock (``model.control.locked_command``): the
+node itself was not scheduled, nor the first ``STALL_REPAIR`` s after such a stall: see
+there), the actuators lock (``model.control.locked_command``): the
 pump stops (u4 = 0) and the shifter holds the movable mass (its velocity relative to the
 hull is driven to zero within one period), and the node says so once; in lockstep it then
 steps at wall speed until commands come back.  A non-finite or diverging state stops the
@@ -62,6 +63,10 @@ PARAMS = (
 )
 MAX_CATCH_UP = 10  # steps one late tick may take to get back on the paced schedule
 RESEND_AFTER = 0.25  # s wall: lockstep republishes a sample not answered by then
+# s wall: a command sent while this process was not scheduled can be dropped; reliable
+# delivery resends it on the writer's next heartbeat (Fast DDS: every 3 s) and holds the
+# later commands back until then, so no lock for this long after a stall of this node
+STALL_REPAIR = 3.5
 _ACTIVE = (GuidanceStatus.STATE_TRANSIT, GuidanceStatus.STATE_SURFACING)
 
 
@@ -89,6 +94,7 @@ class SimulatorNode(GliderNode):
         self._cmd_wall = 0.0
         self._wait_since = 0.0  # wall time the current sample was published (lockstep)
         self._run_since = 0.0  # wall time the mission started ...
+        self._repair_until = 0.0  # wall time until which a stall of this node excuses a lock
         self._k_run = 0  # ... at this sample
         self._odom, self._internal, self._clock = Odometry(), InternalState(), ClockMsg()
         self.pub_clock = self.create_publisher(ClockMsg, '/clock', qos.CLOCK)
@@ -237,6 +243,7 @@ class SimulatorNode(GliderNode):
         if late > self.command_timeout / 2:
             # this node was not scheduled: that time does not count against the command
             self._cmd_wall += late
+            self._repair_until = now + STALL_REPAIR
         for _ in range(MAX_CATCH_UP):
             if not self.running or self.halted or not self._behind():
                 return
@@ -247,8 +254,10 @@ class SimulatorNode(GliderNode):
                 self._unlock()
                 self.step(cmd[1], cmd[2])
                 continue
-            now = time.monotonic()
-            if cmd is None or now - self._cmd_wall > self.command_timeout:
+            # `now` of the tick, not re-read: stopped mid-loop, this node must not count
+            # its own stall against the command
+            stale = cmd is None or now - self._cmd_wall > self.command_timeout
+            if stale and (cmd is None or now >= self._repair_until):
                 # before the first command of a mission the actuators hold silently
                 if now - self._run_since > self.command_timeout or cmd is not None:
                     self._lock(f'no actuator command for {self.command_timeout:g} s')
@@ -261,12 +270,13 @@ class SimulatorNode(GliderNode):
         """Steady 10 Hz watchdog: idle republishing, lockstep command timeout.
 
         A tick late by more than half the command timeout means this node was not scheduled:
-        the command may be queued behind the tick, so the wait for it starts again instead of
-        locking the actuators.
+        the command may be queued behind the tick or waiting for its resend (STALL_REPAIR), so
+        the wait for it starts again instead of locking the actuators.
         """
         now = time.monotonic()
         if now - self._last_watch - self._watch_period > self.command_timeout / 2:
             self._wait_since = now
+            self._repair_until = now + STALL_REPAIR
         self._last_watch = now
         if not self.running or self.halted:
             if now - self._last_idle >= self._idle_period:
@@ -277,7 +287,8 @@ class SimulatorNode(GliderNode):
         if self.lockstep and not self.locked and RESEND_AFTER < waited < self.command_timeout:
             self.publish_state()  # a reader that matched late missed it; duplicates are ignored
             return
-        if self.lockstep and waited > (self.period if self.locked else self.command_timeout):
+        if (self.lockstep and now >= self._repair_until
+                and waited > (self.period if self.locked else self.command_timeout)):
             self._lock(f'no actuator command for period t = {self.k * self.period:.1f} s '
                        f'within {self.command_timeout:g} s')
             self.step_locked()
