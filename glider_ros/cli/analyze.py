@@ -16,8 +16,10 @@ from pathlib import Path
 
 from glider_ros.bag.analysis import depth_bounds, load_series, mission_metrics, write_csv
 from glider_ros.bag.plots import plot_all
+from glider_ros.cli.output import pipe_safe
 
 
+@pipe_safe
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``glider-analyze BAG [--out DIR] [--csv]``."""
     parser = argparse.ArgumentParser(prog='glider-analyze', description=__doc__.split('\n')[0])

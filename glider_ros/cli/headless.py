@@ -18,12 +18,13 @@ import json
 import sys
 import time
 
-from glider_ros.cli.output import fmt, jsonable
+from glider_ros.cli.output import fmt, jsonable, pipe_safe
 from glider_ros.model.params import GliderConfigError
 from glider_ros.model.scenario import list_scenarios, load_scenario
 from glider_ros.model.simulate import build_mission
 
 
+@pipe_safe
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``glider-headless``."""
     ap = argparse.ArgumentParser(

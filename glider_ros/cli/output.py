@@ -2,7 +2,12 @@
 
 from __future__ import annotations
 
+import functools
 import math
+import os
+import signal
+import sys
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -30,3 +35,21 @@ def fmt(v: Any) -> str:
     if isinstance(v, dict):
         return ', '.join(f'{k}={fmt(c)}' for k, c in v.items())
     return str(v)
+
+
+def pipe_safe(main: Callable[..., int]) -> Callable[..., int]:
+    """``main`` ending quietly with status 141 (as ``SIGPIPE`` would) when the reader of its
+    output goes away early (``glider-headless aligned_3d | head``), not with a traceback."""
+
+    @functools.wraps(main)
+    def wrapped(*args: Any, **kwargs: Any) -> int:
+        try:
+            status = main(*args, **kwargs)
+            sys.stdout.flush()
+        except BrokenPipeError:
+            # Python flushes stdout again at exit: point it at /dev/null so that is silent too
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            return 128 + signal.SIGPIPE
+        return status
+
+    return wrapped

@@ -6,8 +6,10 @@ import argparse
 import sys
 
 from glider_ros.bag.recover import recover
+from glider_ros.cli.output import pipe_safe
 
 
+@pipe_safe
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``glider-recover BAG``; prints the recovered message counts."""
     parser = argparse.ArgumentParser(prog='glider-recover', description=__doc__)

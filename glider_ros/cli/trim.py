@@ -13,6 +13,7 @@ import sys
 from collections.abc import Sequence
 from typing import NoReturn
 
+from glider_ros.cli.output import pipe_safe
 from glider_ros.model.equilibria import (
     Equilibrium,
     feasible_glide_angles,
@@ -95,6 +96,7 @@ def _text(eq: Equilibrium, source: str, feasible: tuple[float, float], residual:
     return "\n".join(lines)
 
 
+@pipe_safe
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``glider-trim``; returns the exit status."""
     args = _parser().parse_args(argv)
