@@ -1,9 +1,10 @@
-"""Targets through the real graph: topic and service, refusals, re-targeting, controller loss."""
+"""Targets through the real graph: topic and service, refusals, re-targeting, a lost node."""
 
 from __future__ import annotations
 
 import math
 import os
+import re
 import signal
 import sys
 import time
@@ -169,6 +170,31 @@ def test_controller_killed_mid_mission(node_process: Callable[..., object],
                       'the simulator to keep stepping')
     assert procs['simulator'].output().count('actuators locked') == 1
     for name in ('simulator', 'guidance'):
+        assert procs[name].proc.poll() is None, f'{name} died'
+        assert procs[name].stop() == 0, procs[name].output()
+
+
+def test_guidance_killed_mid_mission(node_process: Callable[..., object],
+                                     client: Client) -> None:
+    """Guidance dies: the controller says so once and flies the up glide; the simulator stops
+    integrating at the surface and holds there; both stay up and stop cleanly."""
+    procs = _start_graph(node_process, client, '0.0')  # uncapped lockstep
+    assert client.call('odom_ned', 500.0, 60.0, 0.0).accepted
+    client.spin_until(lambda: bool(client.odom_t) and client.odom_t[-1] > 100.0, 60.0,
+                      'sim time to pass 100 s')
+    procs['guidance'].proc.kill()
+    procs['guidance'].proc.wait(10.0)
+    procs['controller'].wait_for_output('guidance lost', 20.0)
+    procs['simulator'].wait_for_output('glider at the surface', 60.0)
+    found = re.search(r'at t = ([0-9.]+) s with no mission end', procs['simulator'].output())
+    assert found, procs['simulator'].output()
+    t_surface = float(found.group(1))
+    client.spin_until(lambda: client.odom_t[-1] >= t_surface - 0.05, 20.0, 'the surfaced state')
+    n = len(client.odom_t)
+    client.spin_until(lambda: len(client.odom_t) >= n + 3, 10.0, 'the held state')
+    assert max(client.odom_t[n - 1:]) == pytest.approx(t_surface, abs=0.05)  # not integrated
+    assert procs['controller'].output().count('guidance lost') == 1
+    for name in ('simulator', 'controller'):
         assert procs[name].proc.poll() is None, f'{name} died'
         assert procs[name].stop() == 0, procs[name].output()
 

@@ -157,6 +157,15 @@ def test_set_target_replans_from_current_position() -> None:
     assert g.distance_to_target == pytest.approx(math.hypot(400.0, 50.0))
 
 
+@pytest.mark.parametrize('guidance', [Guidance2D(CFG2, TABLE), Guidance3D(CFG3, TABLE)])
+def test_abort_setpoint_is_the_up_glide_without_heading_law(
+        guidance: Guidance2D | Guidance3D) -> None:
+    sp = guidance.abort_setpoint()
+    assert sp.mode == GlideMode.SURFACE
+    assert (sp.xi_d, sp.r_p_d, sp.m_b_d) == TABLE.up
+    assert not sp.hold_heading and sp.heading_gain == 0.0
+
+
 def test_guidance_config_validation_messages() -> None:
     good = dataclasses.asdict(CFG2)
     with pytest.raises(GliderConfigError, match=r"g\.yaml: guidance\.d_mx: unknown key"):

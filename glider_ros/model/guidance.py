@@ -221,6 +221,11 @@ class _GuidanceBase:
         return self.target_ned is not None and self.mission_state in (
             MissionState.TRANSIT, MissionState.SURFACING)
 
+    def abort_setpoint(self) -> Setpoint:
+        """Set-point to fly without guidance (the controller's fallback when guidance is lost):
+        the upward straight glide to the surface, heading law off."""
+        return self._straight(GlideMode.SURFACE, 0.0, False)
+
     def hold_setpoint(self) -> Setpoint:
         """Set-point while IDLE or COMPLETE: keep the last equilibrium (the down glide before
         any mission), heading law off."""

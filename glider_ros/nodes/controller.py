@@ -11,6 +11,12 @@ publishes ``actuator_cmd`` stamped with the state's time (the start of the perio
 
 Inputs older than ``stale_timeout`` on wall time (sim time stops when the graph stalls) are
 reported once, and again when they are fresh.
+
+Guidance lost: during a mission (last set-point not HOLD), no set-point for ``guidance_timeout``
+wall seconds while sim time went on by more than two guidance periods.  The controller says
+so once and flies :meth:`~glider_ros.model.guidance._GuidanceBase.abort_setpoint` (the up
+glide to the surface, where the simulator stops); in lockstep it no longer waits for the
+set-point.  A set-point arriving again is followed again.
 """
 
 from __future__ import annotations
@@ -22,7 +28,7 @@ from glider_msgs.msg import ActuatorCommand, GlideSetpoint, InternalState
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 
-from glider_ros.model.guidance import Setpoint
+from glider_ros.model.guidance import GlideMode, Setpoint
 from glider_ros.model.simulate import build_mission
 from glider_ros.ros import qos
 from glider_ros.ros.conversions import (
@@ -40,6 +46,9 @@ PARAMS = (
     NodeParam('lockstep', False, 'answer each state sample, waiting for the due set-point'),
     NodeParam('stale_timeout', 1.0, 'wall time after which missing inputs are reported [s]',
               0.01, 60.0),
+    NodeParam('guidance_timeout', 3.0, 'wall time without a set-point during a mission '
+              'before guidance counts as lost and the glider heads for the surface [s]',
+              0.1, 60.0),
 )
 
 
@@ -52,7 +61,11 @@ class ControllerNode(GliderNode):
         loop = build_mission(self.sc).loop
         self.controller = loop.controller
         self.setpoint: Setpoint = loop.setpoint
+        self._abort = loop.guidance.abort_setpoint()
+        self.guidance_timeout: float = self.params['guidance_timeout']
         self._sp_ns = -1
+        self._sp_wall = 0.0  # wall time of the last set-point
+        self.guidance_lost = False
         self._odom: Odometry | None = None
         self._internal: InternalState | None = None
         self._pair_ns = -1  # stamp of a complete (odom, internal_state) pair not yet answered
@@ -100,6 +113,10 @@ class ControllerNode(GliderNode):
             self.get_logger().error(f'set-point refused: {exc}', throttle_duration_sec=5.0)
             return
         self._sp_ns = stamp_to_ns(msg.header.stamp)
+        self._sp_wall = time.monotonic()
+        if self.guidance_lost:
+            self.guidance_lost = False
+            self.get_logger().info('guidance back: following its set-points again')
         if self.lockstep:
             self._answer()
 
@@ -109,7 +126,7 @@ class ControllerNode(GliderNode):
         if t_ns < 0:
             return
         k = round(t_ns / self.period_ns)
-        if k % self.every == 0 and self._sp_ns != t_ns:
+        if k % self.every == 0 and self._sp_ns != t_ns and not self.guidance_lost:
             return  # guidance is due at t_k: wait for its set-point
         self._pair_ns = -1
         self.command(t_ns)
@@ -139,8 +156,9 @@ class ControllerNode(GliderNode):
                                     throttle_duration_sec=5.0)
 
     def _on_watch(self) -> None:
-        """Report inputs that stopped (or came back), on wall time."""
+        """Report inputs that stopped (or came back), on wall time; detect a lost guidance."""
         now = time.monotonic()
+        self._watch_guidance(now)
         for topic, wall in self._wall.items():
             if wall == 0.0:
                 continue
@@ -151,6 +169,22 @@ class ControllerNode(GliderNode):
             elif age <= self.stale_timeout and topic in self._stale:
                 self._stale.discard(topic)
                 self.get_logger().info(f'input {topic} fresh again')
+
+    def _watch_guidance(self, now: float) -> None:
+        if self.guidance_lost or self._sp_ns < 0 or self._sample is None:
+            return
+        if self.setpoint.mode == GlideMode.HOLD or now - self._sp_wall < self.guidance_timeout:
+            return
+        sim_gap = (stamp_to_ns(self._sample[0].header.stamp) - self._sp_ns) * 1e-9
+        if sim_gap <= 2 * self.every * self.period:
+            return  # the graph paused (sim time stopped): nobody is due a set-point
+        self.guidance_lost = True
+        self.setpoint = self._abort
+        self.get_logger().error(
+            f'guidance lost: no set-point for {now - self._sp_wall:.1f} s ({sim_gap:.1f} s of '
+            'sim time); flying the up glide to the surface')
+        if self.lockstep:
+            self._answer()
 
 
 def main(args: list[str] | None = None) -> int:

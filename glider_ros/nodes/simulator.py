@@ -20,7 +20,8 @@ there), the actuators lock (``model.control.locked_command``): the
 pump stops (u4 = 0) and the shifter holds the movable mass (its velocity relative to the
 hull is driven to zero within one period), and the node says so once; in lockstep it then
 steps at wall speed until commands come back.  A non-finite or diverging state stops the
-integration.
+integration, and so does a glider risen SURFACE_BREACH above the surface (the model has no
+free surface; guidance ends a mission before that).
 """
 
 from __future__ import annotations
@@ -67,6 +68,9 @@ RESEND_AFTER = 0.25  # s wall: lockstep republishes a sample not answered by the
 # delivery resends it on the writer's next heartbeat (Fast DDS: every 3 s) and holds the
 # later commands back until then, so no lock for this long after a stall of this node
 STALL_REPAIR = 3.5
+# m: the model has no free surface; a glider this far above it (z < -SURFACE_BREACH) has left
+# the water without guidance ending the mission (guidance lost: the controller's abort glide)
+SURFACE_BREACH = 1.0
 _ACTIVE = (GuidanceStatus.STATE_TRANSIT, GuidanceStatus.STATE_SURFACING)
 
 
@@ -154,6 +158,13 @@ class SimulatorNode(GliderNode):
         self.k += 1
         self._wait_since = time.monotonic()
         self.publish_state()
+        z = x[1] if self.planar else x[2]
+        if z < -SURFACE_BREACH:
+            self.halted = True
+            self.get_logger().warning(
+                f'glider at the surface (depth {z:.1f} m) at t = {self.k * self.period:.1f} s '
+                'with no mission end from guidance: integration stopped, holding here')
+            return
         if (self.k + 1) * self.period > self.sc.info.time_limit + 1e-9:
             self.halted = True
             self.get_logger().warning(
