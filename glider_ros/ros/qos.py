@@ -16,9 +16,12 @@ from rclpy.qos import (
     ReliabilityPolicy,
 )
 
-#: samples a writer keeps for a slow reader: about 1 s of lockstep at 100x with a 0.1 s
-#: period (a runner or recorder that falls behind that far starts losing samples)
-STREAM_DEPTH = 1000
+#: samples a writer (and a reader) keeps for a slow reader: about 7 s of uncapped lockstep
+#: (about 1,500 samples/s). A sample the reader's transport dropped is resent only after the
+#: writer's next heartbeat (Fast DDS: 3 s), and must still be in the history then (with
+#: 1,000, a mission runner starved by two test suites on 2 cores lost 77 of 33,752 samples).
+#: The history costs no memory up front (measured: node RSS unchanged).
+STREAM_DEPTH = 10000
 
 #: odom, internal_state: one sample per control period
 STATE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=STREAM_DEPTH,
