@@ -154,14 +154,20 @@ def test_topic_target_refusals_and_retarget(node_process: Callable[..., object],
         assert proc.proc.poll() is None, f'{name} died'
 
 
-def test_controller_killed_mid_mission(node_process: Callable[..., object],
-                                       client: Client) -> None:
-    procs = _start_graph(node_process, client, '0.0')  # uncapped lockstep
+def _kill_mid_mission(node_process: Callable[..., object], client: Client, name: str) -> dict:
+    """The graph in uncapped lockstep on a mission; node ``name`` SIGKILLed at t > 100 s."""
+    procs = _start_graph(node_process, client, '0.0')
     assert client.call('odom_ned', 500.0, 60.0, 0.0).accepted
     client.spin_until(lambda: bool(client.odom_t) and client.odom_t[-1] > 100.0, 60.0,
                       'sim time to pass 100 s')
-    procs['controller'].proc.kill()
-    procs['controller'].proc.wait(10.0)
+    procs[name].proc.kill()
+    procs[name].proc.wait(10.0)
+    return procs
+
+
+def test_controller_killed_mid_mission(node_process: Callable[..., object],
+                                       client: Client) -> None:
+    procs = _kill_mid_mission(node_process, client, 'controller')
     procs['simulator'].wait_for_output('actuators locked', 10.0)
     procs['guidance'].wait_for_output('controller lost', 10.0)
     # the simulator goes on (locked actuators, wall speed) and the run stops cleanly
@@ -178,12 +184,7 @@ def test_guidance_killed_mid_mission(node_process: Callable[..., object],
                                      client: Client) -> None:
     """Guidance dies: the controller says so once and flies the up glide; the simulator stops
     integrating at the surface and holds there; both stay up and stop cleanly."""
-    procs = _start_graph(node_process, client, '0.0')  # uncapped lockstep
-    assert client.call('odom_ned', 500.0, 60.0, 0.0).accepted
-    client.spin_until(lambda: bool(client.odom_t) and client.odom_t[-1] > 100.0, 60.0,
-                      'sim time to pass 100 s')
-    procs['guidance'].proc.kill()
-    procs['guidance'].proc.wait(10.0)
+    procs = _kill_mid_mission(node_process, client, 'guidance')
     procs['controller'].wait_for_output('guidance lost', 20.0)
     procs['simulator'].wait_for_output('glider at the surface', 60.0)
     found = re.search(r'at t = ([0-9.]+) s with no mission end', procs['simulator'].output())
