@@ -169,8 +169,10 @@ class MissionWatch(Node):
         if self._need_internal:
             self.create_subscription(InternalState, 'internal_state', self._raw_internal.append,
                                      qos.STATE, raw=True)
-        self.create_subscription(GuidanceStatus, 'guidance_status', self._on_status, qos.STATUS)
-        self.create_subscription(GlideSetpoint, 'setpoint', self._on_setpoint, qos.SETPOINT)
+        self.create_subscription(GuidanceStatus, 'guidance_status', self._on_status,
+                                 qos.deep_reader(qos.STATUS))
+        self.create_subscription(GlideSetpoint, 'setpoint', self._on_setpoint,
+                                 qos.deep_reader(qos.SETPOINT))
 
     def _latest(self) -> Odometry | None:
         if not self._raw_odom:

@@ -57,3 +57,11 @@ TARGET = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
 CLOCK = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=STREAM_DEPTH,
                    reliability=ReliabilityPolicy.RELIABLE,
                    durability=DurabilityPolicy.VOLATILE)
+
+
+def deep_reader(profile: QoSProfile, depth: int = STREAM_DEPTH) -> QoSProfile:
+    """``profile`` for a reader that must not lose samples while it is not scheduled (the
+    mission runner on the latched status and set-point): same policies, ``depth`` samples of
+    queue; a reader's depth does not take part in QoS matching."""
+    return QoSProfile(history=profile.history, depth=depth, reliability=profile.reliability,
+                      durability=profile.durability)
