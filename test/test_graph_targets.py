@@ -182,8 +182,9 @@ def test_controller_killed_mid_mission(node_process: Callable[..., object],
 
 def test_guidance_killed_mid_mission(node_process: Callable[..., object],
                                      client: Client) -> None:
-    """Guidance dies: the controller says so once and flies the up glide; the simulator stops
-    integrating at the surface and holds there; both stay up and stop cleanly."""
+    """Guidance dies: the controller says so once (before the simulator's lockstep timeout)
+    and flies the up glide; the simulator stops integrating at the surface and holds there;
+    both stay up and stop cleanly."""
     procs = _kill_mid_mission(node_process, client, 'guidance')
     procs['controller'].wait_for_output('guidance lost', 20.0)
     procs['simulator'].wait_for_output('glider at the surface', 60.0)
@@ -195,6 +196,7 @@ def test_guidance_killed_mid_mission(node_process: Callable[..., object],
     client.spin_until(lambda: len(client.odom_t) >= n + 3, 10.0, 'the held state')
     assert max(client.odom_t[n - 1:]) == pytest.approx(t_surface, abs=0.05)  # not integrated
     assert procs['controller'].output().count('guidance lost') == 1
+    assert 'actuators locked' not in procs['simulator'].output()  # lost before the lock
     for name in ('simulator', 'controller'):
         assert procs[name].proc.poll() is None, f'{name} died'
         assert procs[name].stop() == 0, procs[name].output()

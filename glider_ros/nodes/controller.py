@@ -12,9 +12,10 @@ publishes ``actuator_cmd`` stamped with the state's time (the start of the perio
 Inputs older than ``stale_timeout`` on wall time (sim time stops when the graph stalls) are
 reported once, and again when they are fresh.
 
-Guidance lost: during a mission (last set-point not HOLD), no set-point for ``guidance_timeout``
-wall seconds while sim time went on by more than two guidance periods.  The controller says
-so once and flies :meth:`~glider_ros.model.guidance._GuidanceBase.abort_setpoint` (the up
+Guidance lost, during a mission (last set-point not HOLD): in lockstep, a sample has waited
+``guidance_timeout`` wall seconds for its due set-point; in real time, no set-point for that
+long while sim time went on by more than two guidance periods.  The controller says so once
+and flies :meth:`~glider_ros.model.guidance._GuidanceBase.abort_setpoint` (the up
 glide to the surface, where the simulator stops); in lockstep it no longer waits for the
 set-point.  A set-point arriving again is followed again.
 """
@@ -46,9 +47,9 @@ PARAMS = (
     NodeParam('lockstep', False, 'answer each state sample, waiting for the due set-point'),
     NodeParam('stale_timeout', 1.0, 'wall time after which missing inputs are reported [s]',
               0.01, 60.0),
-    NodeParam('guidance_timeout', 3.0, 'wall time without a set-point during a mission '
-              'before guidance counts as lost and the glider heads for the surface [s]',
-              0.1, 60.0),
+    NodeParam('guidance_timeout', 4.0, 'wall time without a set-point during a mission '
+              'before guidance counts as lost and the glider heads for the surface (longer '
+              'than a DDS heartbeat, 3 s, which a dropped sample waits for) [s]', 0.1, 60.0),
 )
 
 
@@ -69,6 +70,7 @@ class ControllerNode(GliderNode):
         self._odom: Odometry | None = None
         self._internal: InternalState | None = None
         self._pair_ns = -1  # stamp of a complete (odom, internal_state) pair not yet answered
+        self._pair_wall = 0.0  # wall time it became complete
         self._sample: tuple[Odometry, InternalState] | None = None  # latest complete pair
         self._wall = {'odom': 0.0, 'internal_state': 0.0}
         self._stale: set[str] = set()
@@ -101,7 +103,10 @@ class ControllerNode(GliderNode):
             return
         if self._odom.header.stamp != self._internal.header.stamp:
             return
-        self._pair_ns = stamp_to_ns(stamp)
+        t_ns = stamp_to_ns(stamp)
+        if t_ns != self._pair_ns:  # not a republished sample (the simulator waiting for us)
+            self._pair_wall = time.monotonic()
+        self._pair_ns = t_ns
         self._sample = (self._odom, self._internal)
         if self.lockstep:
             self._answer()
@@ -175,14 +180,19 @@ class ControllerNode(GliderNode):
             return
         if self.setpoint.mode == GlideMode.HOLD or now - self._sp_wall < self.guidance_timeout:
             return
-        sim_gap = (stamp_to_ns(self._sample[0].header.stamp) - self._sp_ns) * 1e-9
-        if sim_gap <= 2 * self.every * self.period:
-            return  # the graph paused (sim time stopped): nobody is due a set-point
+        if self.lockstep:
+            if self._pair_ns < 0 or now - self._pair_wall < self.guidance_timeout:
+                return  # no sample held back for its set-point (long enough)
+            why = (f'the sample t = {self._pair_ns * 1e-9:.1f} s waited '
+                   f'{now - self._pair_wall:.1f} s for its set-point')
+        else:
+            sim_gap = (stamp_to_ns(self._sample[0].header.stamp) - self._sp_ns) * 1e-9
+            if sim_gap <= 2 * self.every * self.period:
+                return  # the graph paused (sim time stopped): nobody is due a set-point
+            why = f'no set-point for {now - self._sp_wall:.1f} s ({sim_gap:.1f} s of sim time)'
         self.guidance_lost = True
         self.setpoint = self._abort
-        self.get_logger().error(
-            f'guidance lost: no set-point for {now - self._sp_wall:.1f} s ({sim_gap:.1f} s of '
-            'sim time); flying the up glide to the surface')
+        self.get_logger().error(f'guidance lost: {why}; flying the up glide to the surface')
         if self.lockstep:
             self._answer()
 

@@ -109,8 +109,10 @@ class GuidanceNode(GliderNode):
 
     def _on_odom(self, msg: Odometry) -> None:
         first = self._odom is None
+        # a new sample: the simulator stepped (a republished one, as while it waits, is not)
+        if not first and msg.header.stamp != self._odom.header.stamp:
+            self._odom_seen = True
         self._odom = msg
-        self._odom_seen = True
         if first:
             # offered only now: a client waiting for the service (ros2 service call) would
             # otherwise call as soon as the node is up, before any odom, and be refused

@@ -14,7 +14,8 @@ Modes (parameter ``lockstep``):
   then integrates: the same sequence as the headless loop, as fast as the graph allows
   (``real_time_factor`` > 0 caps the pace, 0 = no cap).
 
-With no command for the period within ``command_timeout`` (wall s, not counting time this
+With no command for the period within ``command_timeout`` (wall s; in lockstep
+``lockstep_timeout``, as sim time stands still while the node waits; not counting time this
 node itself was not scheduled, nor the first ``STALL_REPAIR`` s after such a stall: see
 there), the actuators lock (``model.control.locked_command``): the
 pump stops (u4 = 0) and the shifter holds the movable mass (its velocity relative to the
@@ -53,6 +54,10 @@ PARAMS = (
               '0 = as fast as the graph allows', 0.0, 1000.0),
     NodeParam('command_timeout', 1.0, 'wall time without a command before the actuators '
               'lock [s]', 0.01, 60.0),
+    NodeParam('lockstep_timeout', 5.0, 'lockstep: wall time to wait for the command of a '
+              'period before the actuators lock; sim time stands still meanwhile, and a '
+              'dropped sample is resent only on the next DDS heartbeat (Fast DDS: 3 s) [s]',
+              0.01, 60.0),
     NodeParam('idle_period', 0.5, 'wall period of the state republished while waiting for a '
               'mission [s]', 0.01, 10.0),
     NodeParam('max_speed', 5.0, 'speed above which the state counts as diverged [m/s]',
@@ -84,6 +89,7 @@ class SimulatorNode(GliderNode):
         if self.rtf == 0.0 and not self.lockstep:
             self.rtf = 1.0
         self.command_timeout: float = p['command_timeout']
+        self.lockstep_timeout: float = p['lockstep_timeout']
         self.max_speed, self.max_rate = p['max_speed'], p['max_rate']
         self.odom_frame, self.base_frame = p['odom_frame'], p['base_frame']
         loop = build_mission(self.sc).loop
@@ -295,13 +301,13 @@ class SimulatorNode(GliderNode):
                 self.publish_state()
             return
         waited = now - self._wait_since
-        if self.lockstep and not self.locked and RESEND_AFTER < waited < self.command_timeout:
+        if self.lockstep and not self.locked and RESEND_AFTER < waited < self.lockstep_timeout:
             self.publish_state()  # a reader that matched late missed it; duplicates are ignored
             return
         if (self.lockstep and now >= self._repair_until
-                and waited > (self.period if self.locked else self.command_timeout)):
+                and waited > (self.period if self.locked else self.lockstep_timeout)):
             self._lock(f'no actuator command for period t = {self.k * self.period:.1f} s '
-                       f'within {self.command_timeout:g} s')
+                       f'within {self.lockstep_timeout:g} s')
             self.step_locked()
 
 
