@@ -293,6 +293,60 @@ def test_guidance_lost_not_during_hold_nor_a_paused_graph() -> None:
     assert why is not None and '(2.5 s of sim time)' in why
 
 
+def test_real_time_sample_completed_after_its_tick_is_answered() -> None:
+    """Real time: the control timer runs on sim time, so when a sample's /clock is handled
+    before its odom the tick commands the previous sample; the sample is then answered the
+    moment it is complete (once), and a later tick commands the latest again."""
+    p = SamplePairing(PERIOD, 10, False, T)
+    p.setpoint(0, 0.0)
+    p.odom(100 * NS, 0.0)
+    assert p.internal(100 * NS, 0.0) is None  # before its tick: the tick commands it
+    assert p.tick(100 * NS) == 100 * NS
+    assert p.tick(103 * NS) == 100 * NS  # the clock ran three periods ahead of the state
+    for k in (101, 102, 103):
+        p.odom(k * NS, 1.0)
+        assert p.internal(k * NS, 1.0) == k * NS
+    assert p.internal(103 * NS, 1.0) is None  # a republished sample: answered already
+    p.odom(104 * NS, 1.0)
+    assert p.internal(104 * NS, 1.0) is None
+    assert p.tick(104 * NS) == 104 * NS
+
+
+def test_real_time_catch_up_after_a_stall_is_answered_not_locked() -> None:
+    """The simulator stopped 3 s (SIGSTOP) at x5: its late tick catches up on the old command
+    until that is command_max_age old, then waits for a fresh one and sim time stops.  The
+    controller (a timer on sim time, which fires once for the jump, before the odom) must
+    answer those samples, or no tick ever comes again and the simulator locks when
+    stall_repair ends (the CI flake of test_stalled_simulator_is_not_a_lost_controller)."""
+    sim = Sim(lockstep=False, rtf=5.0)
+    p = SamplePairing(PERIOD, 10, False, T)
+    p.setpoint(0, 0.0)
+    sim.start()
+    dt = sim.gate.tick_period
+    now, published = 0.0, 0
+    while now < 12.0:
+        now = round(now + dt, 9)
+        if 4.0 <= now < 7.0:
+            continue  # stopped: no tick, no message handled
+        sim.do(sim.gate.tick(now), now)
+        new = range(published + 1, sim.gate.k + 1)
+        answers = []
+        if len(new) > 1:  # a jump: the /clock messages first, the timer fires once
+            answers.append(p.tick(sim.gate.k * NS))
+        for k in new:
+            p.odom(k * NS, now)
+            answers.append(p.internal(k * NS, now))
+        if len(new) == 1:  # one step: the sample, then its tick
+            answers.append(p.tick(sim.gate.k * NS))
+        published = sim.gate.k
+        for t_ns in answers:
+            if t_ns is not None:
+                sim.gate.command(t_ns // NS, ('u', t_ns // NS), now)
+    assert not any('locked' in line for line in sim.log), sim.log
+    assert sim.gate.k * PERIOD > 40.0  # x5 before and after the stall
+    assert max(sim.ages) <= T.command_max_age
+
+
 # ---------------------------------------------------------------- guidance's watch
 
 

@@ -147,8 +147,7 @@ class ControllerNode(GliderNode):
     def _on_timer(self) -> None:
         if self.stats is not None:
             self.stats.tick()
-        if self.pairing.sample_ns >= 0:
-            self.command(self.pairing.sample_ns)
+        self._answer(self.pairing.tick(self.get_clock().now().nanoseconds))
 
     def command(self, t_ns: int) -> None:
         """Compute and publish the command for the latest sample, stamped ``t_ns``."""

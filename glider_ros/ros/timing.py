@@ -393,7 +393,10 @@ class SamplePairing:
     state by more than ``nav_hold`` s of sim time: then it is held.  In lockstep each sample
     t_k is answered once, after the set-point stamped t_k when guidance is due at t_k
     (k % every == 0); a republished sample is answered again (the simulator still waits).
-    Stamps are integer nanoseconds.
+    In real time the control timer (on sim time, :meth:`tick`) commands the latest sample; a
+    sample that completes after the tick due for it (its /clock came first) is answered at
+    once, or a simulator waiting for a fresh command (sim time stopped, so no tick) would
+    wait for ever.  Stamps are integer nanoseconds.
     """
 
     def __init__(self, period: float, every: int, lockstep: bool, timeouts: Timeouts,
@@ -413,6 +416,17 @@ class SamplePairing:
         self._pending_wall = 0.0  # wall time it became complete
         self._sp_ns = -1
         self._sp_wall = 0.0
+        self._tick_ns = -1  # real time: sim time of the latest control-timer tick
+        self._answered_ns = -1  # real time: the latest stamp commanded
+
+    def tick(self, clock_ns: int) -> int | None:
+        """Real time: the control timer fired at sim time ``clock_ns``; the stamp to command
+        (the latest complete sample, again if nothing newer) or None before any."""
+        self._tick_ns = max(self._tick_ns, clock_ns)
+        if self.sample_ns < 0:
+            return None
+        self._answered_ns = max(self._answered_ns, self.sample_ns)
+        return self.sample_ns
 
     def odom(self, stamp_ns: int, now: float) -> int | None:
         """An odom sample arrived; returns the stamp to command now (lockstep) or None."""
@@ -439,7 +453,12 @@ class SamplePairing:
             self._pending_wall = now
         self._pending_ns = t_ns
         self.sample_ns = t_ns
-        return self.answer() if self.lockstep else None
+        if self.lockstep:
+            return self.answer()
+        if self._answered_ns < t_ns <= self._tick_ns:
+            self._answered_ns = t_ns  # completed after its tick: answered now
+            return t_ns
+        return None
 
     @property
     def nav_held(self) -> bool:
