@@ -16,6 +16,7 @@ from glider_ros.model.frames import euler_from_quat
 from glider_ros.model.guidance import GlideMode
 from glider_ros.model.params import GliderConfigError, merge_parameter_files, merge_sections
 from glider_ros.model.scenario import load_scenario, scenario_from_parameters, scenario_path
+from glider_ros.model.sensors import surface_reading
 from glider_ros.model.simulate import MissionResult, build_mission
 
 
@@ -116,3 +117,21 @@ def test_planar_refuses_estimate_and_policy() -> None:
             variant("target_700_100_2d", navigation=nav)
     with pytest.raises(GliderConfigError, match=r"navigation\.source"):
         variant("aligned_3d", navigation={"source": "dead_reckoning"})
+
+
+def test_final_climb_on_the_estimate_ends_at_the_surface() -> None:
+    """On the estimate the depth flown is the pressure's: afloat at z = 0 it reads the
+    sensor's bias (+500 Pa: 0.05 m), never 0. The climb to the surface after "unreachable
+    against the current" (mode SURFACE, afloat once it broaches) ends there all the same:
+    the surface is where the sensor reads no deeper than its surface_reading."""
+    sc = variant("crosscurrent_short_3d", current={"north": -0.25, "east": 0.0})
+    assert surface_reading(sc.sensors) == pytest.approx(1000.0 / (1025.0 * 9.81))
+    res = build_mission(sc).run()
+    (unreachable,) = _events(res, "unreachable_against_current")
+    (surfaced,) = _events(res, "surfaced")
+    assert res.complete and res.outcome.name == "UNREACHABLE", res.halt
+    assert res.metrics["outcome_reason"] == "against_current"
+    # declared afloat, after the first fix measured the current; at the surface at once
+    assert res.x[-1, 2] == 0.0
+    assert surfaced.t - unreachable.t <= 2 * sc.timing.guidance_period
+    assert surfaced.t < 1000.0 < sc.info.time_limit

@@ -247,6 +247,14 @@ class _GuidanceBase:
         self.crab = 0.0  # rad, heading minus course over ground of the last update
         self.unreachable: dict[str, float] | None = None  # figures, once declared
         self._reach_checked = -math.inf  # s, time of the last reachability check
+        #: m, how deep the depth flown reads at the surface: 0 on the true state, the
+        #: pressure sensor's :func:`~glider_ros.model.sensors.surface_reading` on the estimate
+        self.surface_tolerance = 0.0
+
+    def at_surface(self, z: float) -> bool:
+        """Whether depth ``z`` (m, as flown) is at the surface: z <= ``surface_depth`` +
+        :attr:`surface_tolerance`."""
+        return z <= self.cfg.surface_depth + self.surface_tolerance
 
     def set_current_estimate(self, estimate: Current | None, water_speed: float,
                              min_made_good: float) -> None:
@@ -422,7 +430,7 @@ class Guidance2D(_GuidanceBase):
         if self.mission_state == MissionState.TRANSIT:  # may end it: surfacing below
             self._check_reachable(t, x, 0.0, 0.0 if self._along_sign > 0 else math.pi)
         if self.mission_state == MissionState.SURFACING:
-            if z <= cfg.surface_depth:
+            if self.at_surface(z):
                 self._emit(t, "surfaced", position_xz=(x, z), range_m=rng)
                 self.mission_state = MissionState.COMPLETE
                 return self.hold_setpoint()
@@ -591,7 +599,7 @@ class Guidance3D(_GuidanceBase):
         if self.mission_state == MissionState.TRANSIT:
             self._check_reachable(t, x, y, self.course(state))
         if self.mission_state == MissionState.SURFACING:
-            if z <= cfg.surface_depth:
+            if self.at_surface(z):
                 self._emit(t, "surfaced", position_ned=(x, y, z),
                            distance_m=self.distance_to_target)
                 self.mission_state = MissionState.COMPLETE

@@ -41,6 +41,7 @@ __all__ = [
     "Sensors",
     "depth_from_pressure",
     "periods_per",
+    "surface_reading",
 ]
 
 _STREAMS = ("pressure", "attitude", "heading", "gps")  # one noise stream each, in this order
@@ -99,6 +100,17 @@ def periods_per(period: float, control_period: float, what: str) -> int:
 def depth_from_pressure(p: float, cfg: SensorConfig) -> float:
     """Depth z (m, down) of an absolute pressure p (Pa) by the hydrostatic law."""
     return (p - cfg.atmospheric_pressure) / cfg.pressure_per_metre
+
+
+def surface_reading(cfg: SensorConfig) -> float:
+    """Deepest depth (m) the pressure sensor reads for a glider at the surface (z = 0): its
+    bias, three standard deviations of its noise and half its resolution step, through the
+    hydrostatic law (0 with ``noise`` off). A glider flying measured depth is at the surface
+    once it reads no deeper than this (docs/MODEL.md "Surface phase")."""
+    if not cfg.noise:
+        return 0.0
+    worst = abs(cfg.pressure_bias) + 3.0 * cfg.pressure_noise + 0.5 * cfg.pressure_resolution
+    return worst / cfg.pressure_per_metre
 
 
 class AttitudeSample(NamedTuple):

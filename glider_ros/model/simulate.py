@@ -72,6 +72,7 @@ from glider_ros.model.navigation import Onboard
 from glider_ros.model.outcome import Outcome, OutcomeReason, final_outcome
 from glider_ros.model.params import Vehicle
 from glider_ros.model.scenario import Scenario, TimingConfig, config_dir
+from glider_ros.model.sensors import surface_reading
 from glider_ros.model.surface import SurfacePhase
 from glider_ros.model.track import track_from_result
 from glider_ros.model.waypoint_guidance import WaypointGuidance
@@ -556,6 +557,8 @@ def build_mission(sc: Scenario, integrator: str = "rk4",
                           else sc.current.min_speed_made_good)
     if policy is not None:
         surface = SurfacePhase(sc.vehicle, glides.down, current)
+    if nav.estimate:  # the depth flown is the pressure's: the surface reads deeper than 0
+        guidance.surface_tolerance = surface_reading(sc.sensors)
     # the mission limit: the battery is accounted as it flies
     meter = battery_meter(sc) if sc.energy.end_below > 0.0 else None
     ctd, ctd_every = build_ctd(sc, timing)

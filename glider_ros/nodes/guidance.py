@@ -27,9 +27,10 @@ step from ``nav/current`` (σ, the latest fix, the depth-averaged current:
 messages of t_k it flies on are in. Navigation lost: with no ``nav/odom`` for
 ``navigation.lost_after`` s of sim time (the simulator's ``odom`` goes on) during a mission,
 the guidance says so once, holds the last estimate and glides up to the surface (outcome
-aborted, reason navigation_lost; the mission completes there, the depth taken from
-``odom``, even if the estimate comes back). The target is set from the simulator's ``odom`` (the
-known start), as the headless loop sets it from the initial state.
+aborted, reason navigation_lost; the mission completes there, even if the estimate comes
+back), its depth from the simulator's ``pressure`` (the sensor, as the navigator has it).
+The target is set from the simulator's ``odom`` (the known start), as the headless loop
+sets it from the initial state.
 With a mission limit on the battery (``energy.end_below`` > 0), a ``battery`` state of
 charge below it ends the transit (outcome aborted, reason low_battery) and the glider
 glides up to the surface, at the next guidance update.
@@ -50,12 +51,13 @@ from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.action.server import ServerGoalHandle
 from rclpy.clock import Clock, ClockType
 from rclpy.task import Future
-from sensor_msgs.msg import BatteryState
+from sensor_msgs.msg import BatteryState, FluidPressure
 
 from glider_ros.model.guidance import MissionState, Setpoint
 from glider_ros.model.mission import route_problems
 from glider_ros.model.outcome import Outcome, OutcomeReason
 from glider_ros.model.scenario import OPERATING_RADIUS, target_problem
+from glider_ros.model.sensors import depth_from_pressure
 from glider_ros.model.simulate import build_glide_set, build_mission, water_speed
 from glider_ros.model.waypoint_guidance import WaypointGuidance
 from glider_ros.ros import qos
@@ -66,6 +68,7 @@ from glider_ros.ros.conversions import (
     ns_to_stamp,
     planar_from_3d,
     pose_twist_from_odometry,
+    pressure_from_msg,
     setpoint_to_msg,
     stamp_to_ns,
     target_point_enu,
@@ -108,6 +111,7 @@ class GuidanceNode(GliderNode):
         self._odom: Odometry | None = None
         self._nav_odom: Odometry | None = None  # the navigator's estimate (on the estimate)
         self._nav_current: NavCurrent | None = None  # its briefing (onboard navigation)
+        self._pressure: FluidPressure | None = None  # the depth flown once navigation is lost
         self.lost_after = nav.lost_after
         self._nav_lost = 0.0  # s of sim time without nav/odom, once lost in this mission
         self._nav_back = False
@@ -129,6 +133,7 @@ class GuidanceNode(GliderNode):
         self.subscribe(Odometry, 'odom', self._on_odom, qos.STATE)
         if self.on_estimate:
             self.subscribe(Odometry, 'nav/odom', self._on_nav_odom, qos.STATE)
+            self.subscribe(FluidPressure, 'pressure', self._on_pressure, qos.STATE)
         if self.briefing is not None:
             self.subscribe(NavCurrent, 'nav/current', self._on_nav_current, qos.STATE)
         self.subscribe(PointStamped, 'target', self._on_target, qos.TARGET, one_source=False)
@@ -165,7 +170,7 @@ class GuidanceNode(GliderNode):
 
     # ------------------------------------------------------------------ state
 
-    def _k(self, msg: Odometry | NavCurrent) -> int:
+    def _k(self, msg: Odometry | NavCurrent | FluidPressure) -> int:
         return round(stamp_to_ns(msg.header.stamp) / self.period_ns)
 
     def _state(self, msg: Odometry | None = None) -> tuple[float, list[float]]:
@@ -195,7 +200,7 @@ class GuidanceNode(GliderNode):
     def _ready(self, k: int) -> bool:
         """Whether the messages of sample k that the guidance flies on are all in."""
         if self._nav_lost:
-            return self._odom is not None and self._k(self._odom) == k
+            return self._pressure is not None and self._k(self._pressure) == k
         pose = self._nav_odom if self.on_estimate else self._odom
         if pose is None or self._k(pose) != k:
             return False
@@ -214,6 +219,12 @@ class GuidanceNode(GliderNode):
         pose_twist_from_odometry(msg)  # refuses a non-finite estimate before it is kept
         self._nav_odom = msg
         self._lockstep_step(self._k(msg))
+
+    def _on_pressure(self, msg: FluidPressure) -> None:
+        pressure_from_msg(msg)  # refuses a non-finite one before it is kept
+        self._pressure = msg
+        if self._nav_lost:
+            self._lockstep_step(self._k(msg))
 
     def _on_nav_current(self, msg: NavCurrent) -> None:
         current_estimate_from_msg(msg)  # refuses a non-finite one before it is kept
@@ -277,6 +288,8 @@ class GuidanceNode(GliderNode):
         assert pose is not None and self._odom is not None
         if k is None:
             k = self._k(self._odom if self._nav_lost else pose)
+        if self._nav_lost and self._pressure is None:
+            return  # no depth to fly on yet
         t = k * self.period
         try:
             x = self._state(pose)[1]
@@ -284,9 +297,9 @@ class GuidanceNode(GliderNode):
         except ConversionError as exc:
             self.refusals.refuse('nav/odom' if self.on_estimate else 'odom', str(exc))
             return
-        if self._nav_lost:
-            # the depth of the state (the simulator's: the pressure's) tells the surface
-            x[2] = self._state()[1][1 if self.planar else 2]
+        if self._nav_lost:  # the last estimate held, at the depth the pressure gives
+            assert self._pressure is not None
+            x[2] = depth_from_pressure(pressure_from_msg(self._pressure), self.sc.sensors)
             self.guidance.navigation_lost(t, self._nav_lost)
         sp = self.guidance.update(t, x)
         if sp != self._sp:
