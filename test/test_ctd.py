@@ -26,7 +26,8 @@ def _cfg(**kw: object) -> CTDConfig:
 def test_noise_off_gives_the_profile_back() -> None:
     ctd = CTD(_cfg(temperature_noise=0.0, conductivity_noise=0.0), 36.8, -122.0)
     for z in (0.0, 25.0, 50.0, 120.0, 250.0):
-        pt, sp = ctd.water(z)
+        pt, sp, lat, lon = ctd.water(z)
+        assert (lat, lon) == (36.8, -122.0)  # the profile is at the datum
         s = ctd.sample(0.0, z)
         assert s.salinity == pytest.approx(sp, abs=1e-9)  # PSS-78 inverts C_from_SP
         assert s.pressure == pytest.approx(float(gsw.p_from_z(-z, 36.8)), abs=1e-9)

@@ -3,8 +3,13 @@
 The layout of the common global physics analyses (dimensions time, depth, latitude,
 longitude; ``uo``/``vo`` with the CF standard names eastward/northward_sea_water_velocity,
 m s-1), holding a Gaussian eddy that weakens with depth, an eastward shear and an M2 tide,
-plus a small island (NaN cells) in one corner. Tests and the ``gridded_3d`` scenario use it:
-no download needed.
+plus a small island (NaN cells) in one corner. With ``--ts`` it also holds the water's
+potential temperature and practical salinity (``thetao`` / ``so`` with the CF standard names
+sea_water_potential_temperature, degC, and sea_water_salinity, 1e-3): a thermocline at 30 m
+lifted by the eddy (its core 1 °C colder), cooling northward, a diurnal warming of the top
+metres, a halocline at 40 m freshening westward; the synthetic CTD samples them
+(docs/MODEL.md "Synthetic CTD"). Tests and the ``gridded_3d`` scenario use it: no download
+needed.
 """
 
 from __future__ import annotations
@@ -34,9 +39,11 @@ def synthetic_field(lat0: float, lon0: float, hours: int = 48, cells: int = 20,
                     spacing_deg: float = 0.002, eddy_speed: float = 0.12,
                     eddy_center_ned: tuple[float, float] = (300.0, -400.0),
                     eddy_radius: float = 600.0, shear_speed: float = 0.06,
-                    tide_speed: float = 0.08, tide_direction_deg: float = 30.0) -> object:
+                    tide_speed: float = 0.08, tide_direction_deg: float = 30.0,
+                    water: bool = False) -> object:
     """The synthetic field as an ``xarray.Dataset`` (module docstring), on a grid of
-    ``cells`` + 1 points each way centred on (lat0, lon0) deg, hourly for ``hours`` h."""
+    ``cells`` + 1 points each way centred on (lat0, lon0) deg, hourly for ``hours`` h; with
+    ``water`` the temperature and salinity too."""
     import pymap3d
     import xarray as xr
 
@@ -74,17 +81,45 @@ def synthetic_field(lat0: float, lon0: float, hours: int = 48, cells: int = 20,
                                           "units": "degrees_east"}),
     }
     dims = ("time", "depth", "latitude", "longitude")
+    fields = {
+        "uo": (dims, uo.astype(np.float32), {"standard_name": "eastward_sea_water_velocity",
+                                             "units": "m s-1",
+                                             "long_name": "Eastward velocity"}),
+        "vo": (dims, vo.astype(np.float32), {"standard_name": "northward_sea_water_velocity",
+                                             "units": "m s-1",
+                                             "long_name": "Northward velocity"})}
+    if water:
+        thetao, so = _water(depth, n, e, r / eddy_radius, secs)
+        thetao[:, :, -3:, -3:] = np.nan
+        so[:, :, -3:, -3:] = np.nan
+        fields["thetao"] = (dims, thetao.astype(np.float32), {
+            "standard_name": "sea_water_potential_temperature", "units": "degrees_C",
+            "long_name": "Potential temperature"})
+        fields["so"] = (dims, so.astype(np.float32), {
+            "standard_name": "sea_water_salinity", "units": "1e-3", "long_name": "Salinity"})
     return xr.Dataset(
-        {"uo": (dims, uo.astype(np.float32), {"standard_name": "eastward_sea_water_velocity",
-                                              "units": "m s-1",
-                                              "long_name": "Eastward velocity"}),
-         "vo": (dims, vo.astype(np.float32), {"standard_name": "northward_sea_water_velocity",
-                                              "units": "m s-1",
-                                              "long_name": "Northward velocity"})},
+        fields,
         coords=coords,
         attrs={"Conventions": "CF-1.8", "title": "glider_ros synthetic eddy + shear + M2 tide",
                "source": "glider_ros glider-current-file"},
     )
+
+
+def _water(depth: np.ndarray, n: np.ndarray, e: np.ndarray, r_norm: np.ndarray,
+           secs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """θ (degC) and S_P of the module docstring on (time, depth, lat, lon), from the depths
+    (m), the grid's NED offsets n, e (m), its distance to the eddy's centre over the eddy's
+    radius and the times (s)."""
+    z = depth[None, :, None, None]
+    core = np.exp(-0.5 * r_norm ** 2)[None, None]  # the cyclonic eddy's cold dome
+    day = np.cos(2.0 * np.pi * (secs - 14.0 * 3600.0) / 86400.0)[:, None, None, None]
+    theta = (9.0 + 6.0 / (1.0 + np.exp((z - 30.0) / 8.0))
+             - 1.0 * core * np.exp(-(((z - 30.0) / 40.0) ** 2))
+             - 4e-4 * n[None, None]  # 0.4 degC/km colder northward
+             + 0.3 * day * np.exp(-z / 5.0))
+    sal = 33.4 + 0.7 / (1.0 + np.exp(-(z - 40.0) / 15.0)) + 1e-4 * e[None, None]
+    shape = (len(secs), len(depth), *n.shape)
+    return np.broadcast_to(theta, shape).copy(), np.broadcast_to(sal, shape).copy()
 
 
 def write_netcdf(ds: object, path: Path) -> None:
@@ -110,6 +145,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                    "(default 43.0, the datum of config/scenarios/gridded_3d.yaml)")
     p.add_argument("--lon", type=float, default=7.5, help="grid centre longitude, deg")
     p.add_argument("--hours", type=int, default=48, help="hourly records (default 48)")
+    p.add_argument("--ts", action="store_true", help="also write potential temperature and "
+                   "salinity (thetao, so) for the synthetic CTD")
     p.add_argument("--if-missing", action="store_true", help="do nothing if OUT exists")
     args = p.parse_args(argv)
     if not -80.0 <= args.lat <= 80.0 or not -180.0 <= args.lon <= 360.0:
@@ -122,7 +159,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.if_missing and args.out.is_file():
         return 0
     try:
-        write_netcdf(synthetic_field(args.lat, args.lon, args.hours), args.out)
+        write_netcdf(synthetic_field(args.lat, args.lon, args.hours, water=args.ts),
+                     args.out)
     except OSError as exc:
         print(f"{PROG}: error: cannot write {args.out}: {exc.strerror or exc}",
               file=sys.stderr)

@@ -46,7 +46,8 @@ from glider_ros.model.current import (
 from glider_ros.model.geo import Datum, ned_to_geodetic
 from glider_ros.model.params import GliderConfigError
 
-__all__ = ["BRICK", "BRICK_TIMES", "GriddedCurrent"]
+__all__ = ["BRICK", "BRICK_TIMES", "GriddedCurrent", "brick_start", "coordinate", "find_dim",
+           "locate", "seconds_since"]
 
 BRICK = 6  # cells each way in latitude and longitude kept in memory
 BRICK_TIMES = 4  # time steps kept in memory
@@ -73,17 +74,23 @@ def _find_velocity(ds: Any, standard_name: str, path: Path) -> Any:
                             f"{standard_name} (has {sorted(map(str, ds.data_vars))})")
 
 
-def _find_dim(var: Any, ds: Any, kind: str, path: Path) -> str:
+def find_dim(var: Any, ds: Any, kind: str, path: Path, required: bool = True) -> str | None:
+    """The dimension of ``var`` that is its ``kind`` ('time', 'depth', 'latitude',
+    'longitude') coordinate, by standard name, axis attribute or name; missing: refused in
+    one line, or None if not ``required``."""
     names, axis = _AXES[kind]
     for dim in var.dims:
         attrs = ds[dim].attrs if dim in ds.coords or dim in ds.variables else {}
         if attrs.get("standard_name") in names or attrs.get("axis") == axis or dim in names:
             return str(dim)
+    if not required:
+        return None
     raise GliderConfigError(f"current.file {path}: variable {var.name} has no {kind} "
                             f"coordinate (dimensions {list(var.dims)})")
 
 
-def _axis(values: np.ndarray, what: str, path: Path) -> list[float]:
+def coordinate(values: np.ndarray, what: str, path: Path) -> list[float]:
+    """A coordinate's values as floats, refused in one line unless finite and increasing."""
     v = [float(c) for c in np.asarray(values, dtype=np.float64)]
     if not v or not all(math.isfinite(c) for c in v):
         raise GliderConfigError(f"current.file {path}: {what} coordinate is empty or not "
@@ -93,7 +100,22 @@ def _axis(values: np.ndarray, what: str, path: Path) -> list[float]:
     return v
 
 
-def _locate(axis: list[float], c: float) -> tuple[int, float, bool]:
+def seconds_since(t: np.ndarray, first: Any) -> np.ndarray:
+    """Times ``t`` (datetime64, or numbers in seconds: units decoded by xarray) as seconds
+    since ``first``."""
+    if np.issubdtype(t.dtype, np.datetime64):
+        return (t - first) / np.timedelta64(1, "s")
+    return np.asarray(t, dtype=np.float64) - float(first)
+
+
+def brick_start(it: int, iy: int, ix: int, nt: int, ny: int, nx: int) -> tuple[int, int, int]:
+    """First (time, latitude, longitude) index of the brick read around the cell (it, iy,
+    ix) of a grid of (nt, ny, nx) points (module docstring)."""
+    return (max(0, min(it - 1, nt - BRICK_TIMES)), max(0, min(iy - BRICK, ny - 2 * BRICK - 2)),
+            max(0, min(ix - BRICK, nx - 2 * BRICK - 2)))
+
+
+def locate(axis: list[float], c: float) -> tuple[int, float, bool]:
     """(i, w, inside): c lies between axis[i] and axis[i + 1] at fraction w (clamped to the
     ends, where inside is False); a single-point axis gives (0, 0, c == that point)."""
     n = len(axis)
@@ -113,21 +135,18 @@ class GriddedCurrent(Current):
     def __init__(self, path: Path, ds: Any, u: Any, v: Any, dims: dict[str, str],
                  datum: Datum, time_offset: float) -> None:
         self.path = path
-        self._ds = ds
+        self.dataset = ds  # the opened file (xarray.Dataset, lazy)
         self.datum = datum
         self.time_offset = time_offset
         self._dims = dims
         self._u = u.transpose(dims["time"], dims["depth"], dims["latitude"], dims["longitude"])
         self._v = v.transpose(*self._u.dims)
         t = np.asarray(ds[dims["time"]].values)
-        if np.issubdtype(t.dtype, np.datetime64):
-            secs = (t - t[0]) / np.timedelta64(1, "s")
-        else:  # numeric time: seconds since the first record (units checked by xarray)
-            secs = np.asarray(t, dtype=np.float64) - float(t[0])
-        self.times = _axis(secs, "time", path)
-        self.depths = _axis(ds[dims["depth"]].values, "depth", path)
-        self.lats = _axis(ds[dims["latitude"]].values, "latitude", path)
-        self.lons = _axis(ds[dims["longitude"]].values, "longitude", path)
+        self.t_first = t[0]  # the file's first record: time 0 of the mission's clock
+        self.times = coordinate(seconds_since(t, t[0]), "time", path)
+        self.depths = coordinate(ds[dims["depth"]].values, "depth", path)
+        self.lats = coordinate(ds[dims["latitude"]].values, "latitude", path)
+        self.lons = coordinate(ds[dims["longitude"]].values, "longitude", path)
         self.left: tuple[float, float, float, float] | None = None  # (t, n, e, d) first exit
         self._brick: tuple[int, int, int] | None = None  # (t0, lat0, lon0) index of the brick
         self._bu: np.ndarray | None = None
@@ -164,7 +183,7 @@ class GriddedCurrent(Current):
             if units not in _MS:
                 raise GliderConfigError(f"current.file {path}: {var.name} is in "
                                         f"{units or 'no units'!r}, expected m/s ('m s-1')")
-        dims = {k: _find_dim(u, ds, k, path) for k in _AXES}
+        dims = {k: find_dim(u, ds, k, path) for k in _AXES}
         if set(v.dims) != set(u.dims):
             raise GliderConfigError(f"current.file {path}: {u.name} and {v.name} have "
                                     "different dimensions")
@@ -219,9 +238,7 @@ class GriddedCurrent(Current):
     # ------------------------------------------------------------------ sampling
 
     def _load_brick(self, it: int, iy: int, ix: int) -> None:
-        t0 = max(0, min(it - 1, len(self.times) - BRICK_TIMES))
-        y0 = max(0, min(iy - BRICK, len(self.lats) - 2 * BRICK - 2))
-        x0 = max(0, min(ix - BRICK, len(self.lons) - 2 * BRICK - 2))
+        t0, y0, x0 = brick_start(it, iy, ix, len(self.times), len(self.lats), len(self.lons))
         sel = {self._u.dims[0]: slice(t0, t0 + BRICK_TIMES),
                self._u.dims[2]: slice(y0, y0 + 2 * BRICK + 2),
                self._u.dims[3]: slice(x0, x0 + 2 * BRICK + 2)}
@@ -235,7 +252,7 @@ class GriddedCurrent(Current):
                                                               int, bool]:
         """(lo, hi, k, w0, i, inside) of the cell of ``axis`` holding ``c``: the fraction is
         w = (c − lo) k + w0 for lo <= c <= hi; k = 0 on a held end (beyond the axis)."""
-        i, w, inside = _locate(axis, c)
+        i, w, inside = locate(axis, c)
         if len(axis) == 1:
             return -math.inf, math.inf, 0.0, 0.0, 0, inside
         if not inside:

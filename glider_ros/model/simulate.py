@@ -43,7 +43,7 @@ from glider_ros.model.control import (
     state_planar_from_parts,
 )
 from glider_ros.model.ctd import CTD, CTDSample
-from glider_ros.model.current import Current, build_current, forecast_of
+from glider_ros.model.current import Current, TidalCurrent, build_current, forecast_of
 from glider_ros.model.current_metrics import current_metrics
 from glider_ros.model.description import describe
 from glider_ros.model.dynamics import ivp_fun
@@ -55,6 +55,8 @@ from glider_ros.model.equilibria import (
     straight_glide,
 )
 from glider_ros.model.frames import quat_from_euler
+from glider_ros.model.gridded_current import GriddedCurrent
+from glider_ros.model.gridded_water import GriddedWater
 from glider_ros.model.guidance import (
     GlideMode,
     GlideTable,
@@ -292,7 +294,9 @@ class ClosedLoop:
             if isinstance(self.guidance, Guidance3D):
                 self.onboard.brief(self.guidance)
         if self.ctd is not None and self.k % self.ctd_every == 0:
-            self.ctd_samples.append(self.ctd.sample(t, self.description.depth(x)))
+            d = self.description
+            e = 0.0 if d.planar else x[d.position][1]  # the plane: x is north
+            self.ctd_samples.append(self.ctd.sample(t, d.depth(x), x[d.position][0], e))
         if self.meter is not None and self.meter.below_limit:
             self.guidance.battery_low(t, self.meter.fraction)
         if self.k % self.timing.guidance_every == 0:
@@ -512,13 +516,21 @@ def battery_meter(sc: Scenario) -> EnergyMeter:
     return EnergyMeter(sc.energy, sc.vehicle.g, sc.guidance.surface_depth, sc.guidance.d_min)
 
 
-def build_ctd(sc: Scenario, timing: TimingConfig | None = None) -> tuple[CTD | None, int]:
+def build_ctd(sc: Scenario, timing: TimingConfig | None = None,
+              current: Current | None = None) -> tuple[CTD | None, int]:
     """The scenario's synthetic CTD (None without a ``ctd:`` section) and its sample period
-    in control periods."""
+    in control periods: T and S from the gridded ``current`` when its file holds them
+    (checked at the start), else from the ``ctd:`` profile."""
     if sc.ctd is None or sc.datum is None:
         return None, 1
     every = round(sc.ctd.period / (timing or sc.timing).control_period)
-    return CTD(sc.ctd, sc.datum.latitude_deg, sc.datum.longitude_deg), every
+    gridded = None
+    grid = current.base if isinstance(current, TidalCurrent) else current  # tides on top
+    if isinstance(grid, GriddedCurrent):
+        gridded = GriddedWater.open(grid)
+        if gridded is not None:
+            gridded.check_start(0.0, *sc.initial.position_ned)
+    return CTD(sc.ctd, sc.datum.latitude_deg, sc.datum.longitude_deg, gridded), every
 
 
 def build_mission(sc: Scenario, integrator: str = "rk4",
@@ -561,7 +573,7 @@ def build_mission(sc: Scenario, integrator: str = "rk4",
         guidance.surface_tolerance = surface_reading(sc.sensors)
     # the mission limit: the battery is accounted as it flies
     meter = battery_meter(sc) if sc.energy.end_below > 0.0 else None
-    ctd, ctd_every = build_ctd(sc, timing)
+    ctd, ctd_every = build_ctd(sc, timing, current)
     loop = ClosedLoop(sc.vehicle, sc.info.model, ctrl, guidance, timing, x0,
                       integrator=integrator, current=current, onboard=onboard, surface=surface,
                       meter=meter, ctd=ctd, ctd_every=ctd_every)

@@ -308,7 +308,7 @@ class SimulatorNode(GliderNode):
         if self.pub_ctd is not None and ctd is not None and k % self.loop.ctd_every == 0 \
                 and k != self._ctd_k:  # once per sample (a republished state is not one)
             self._ctd_k = k
-            smp = ctd.sample(k * self.period, x3[2])
+            smp = ctd.sample(k * self.period, x3[2], x3[0], x3[1])
             self._ctd_msg = ctd_to_msg(smp, stamp, self.base_frame, self._ctd_msg)
         if self.pub_ctd is not None and self._ctd_k == k:  # republished with its state
             self.pub_ctd.publish(self._ctd_msg)
