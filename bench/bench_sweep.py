@@ -1,7 +1,8 @@
 """Sweep benchmark (issue 16 "Must show"): 1,000 runs of ``aligned_3d`` with random targets
 and uniform currents on an embedded Dask cluster (one worker per core), compiled loop; wall
 time and aggregate simulated seconds per wall second, beside the scalar loop's figure (a few
-of the same runs in this process, times the cores).
+of the same runs in this process, times the cores), and the per-run ratio of the compiled loop
+to the scalar one on those runs.
 
 Run: ``.venv/bin/python bench/bench_sweep.py [SAMPLES]`` (part of ``make bench``).
 Aim: >= 30,000 simulated s per wall s (ten times the scalar per-core figure times the cores).
@@ -15,9 +16,10 @@ import tempfile
 import time
 from pathlib import Path
 
+from glider_ros.model.fast import run_fast
 from glider_ros.model.simulate import build_mission
 from glider_ros.sweep.runner import execute
-from glider_ros.sweep.spec import load_sweep
+from glider_ros.sweep.spec import Sweep, load_sweep
 
 AIM = 30_000.0
 SCALAR_RUNS = 3
@@ -34,21 +36,34 @@ parameters:
 """
 
 
+def _per_run(sweep: Sweep, draws: list[tuple[tuple[float, ...], ...]]
+             ) -> tuple[float, float, float]:
+    """(simulated s, scalar wall s, compiled wall s) of the same runs, each built, flown and
+    measured (metrics) in this process on one core; the compiled loop warmed up first."""
+    run_fast(build_mission(sweep.scenario_for(draws[0])))  # compile or load the cache
+    sim = scalar = fast = 0.0
+    for values in draws:
+        t0 = time.perf_counter()
+        res = build_mission(sweep.scenario_for(values)).run()
+        t1 = time.perf_counter()
+        res_fast = run_fast(build_mission(sweep.scenario_for(values)))
+        fast += time.perf_counter() - t1
+        scalar += t1 - t0
+        sim += res.metrics["sim_time_s"]
+        assert res_fast.metrics["sim_time_s"] == res.metrics["sim_time_s"]
+    return sim, scalar, fast
+
+
 def main() -> int:
     samples = int(sys.argv[1]) if len(sys.argv) > 1 else 1000
     cores = os.cpu_count() or 1
+    load0 = os.getloadavg()[0]
     with tempfile.TemporaryDirectory() as tmp:
         f = Path(tmp) / "bench_sweep.yaml"
         f.write_text(SWEEP.format(samples=samples))
         sweep = load_sweep(f)
         draws = sweep.draws()
-        sim = wall = 0.0
-        for values in draws[:SCALAR_RUNS]:  # the reference loop, one core
-            mission = build_mission(sweep.scenario_for(values))
-            t0 = time.perf_counter()
-            res = mission.run()
-            wall += time.perf_counter() - t0
-            sim += res.metrics["sim_time_s"]
+        sim, wall, wall_fast = _per_run(sweep, draws[:SCALAR_RUNS])
         scalar = sim / wall
         t0 = time.perf_counter()
         out = execute(sweep, Path(tmp) / "out", workers=cores)
@@ -66,7 +81,11 @@ def main() -> int:
     print(f"  scalar loop: {scalar:,.0f} simulated s per wall s on one core "
           f"({SCALAR_RUNS} of the same runs), x{cores} cores = {scalar * cores:,.0f}; "
           f"sweep / that = {agg / (scalar * cores):.1f}x")
-    print(f"  load average at the end: {os.getloadavg()[0]:.1f} on {cores} cores")
+    print(f"  per run (build, fly, metrics; {SCALAR_RUNS} runs, one core): scalar "
+          f"{wall / SCALAR_RUNS * 1e3:,.0f} ms, compiled {wall_fast / SCALAR_RUNS * 1e3:,.1f} ms: "
+          f"{wall / wall_fast:.1f}x (aim >= 10x)")
+    print(f"  load average: {load0:.1f} at the start, {os.getloadavg()[0]:.1f} at the end, on "
+          f"{cores} cores")
     return 0
 
 

@@ -215,3 +215,15 @@ def test_planar_refuses_a_cross_plane_current() -> None:
         scenario_from_parameters(merged, "test")
     merged["current"] = {"kind": "uniform", "north": -0.1}
     assert scenario_from_parameters(merged, "test").current.north == -0.1
+
+
+def test_velocities_along_a_track_are_the_samples_velocities() -> None:
+    rng = np.random.default_rng(7)
+    t = np.sort(rng.uniform(0.0, 3600.0, 50))
+    pos = rng.uniform([-500.0, -500.0, 0.0], [500.0, 500.0, 200.0], (50, 3))
+    for c in (UniformCurrent(0.07, -0.02), ProfileCurrent((0.0, 200.0), (0.1, -0.3), (0.0, 0.2)),
+              TidalCurrent(UniformCurrent(0.01, 0.0), (0.3,), (50.0,), (400.0,), (0.0,))):
+        v = c.velocities(t, pos)
+        assert v.shape == (50, 2)
+        assert np.array_equal(v, [c.velocity(ti, *p) for ti, p in zip(t, pos, strict=True)])
+        assert c.velocities(t[:0], pos[:0]).shape == (0, 2)

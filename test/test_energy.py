@@ -42,6 +42,16 @@ def test_pump_out_works_against_pressure_water_in_is_free() -> None:
     assert deeper.pump == pytest.approx(2 * use.pump, rel=1e-12)
 
 
+def test_surfacings_counted_once_per_dive() -> None:
+    # bobbing at the top without reaching d_min, a NaN sample and a start on the surface
+    # count nothing; three dives below d_min = 2 m, each back to the surface, count three
+    z = np.array([0.0, 1.0, 0.0, 5.0, np.nan, 0.5, -0.1, 1.5, 0.0, 3.0, 2.0, 1.0, 0.0, 0.0,
+                  8.0, 0.0, 4.0])
+    use = mission_energy(EnergyConfig(), G, np.arange(len(z)) * 1.0, z,
+                         np.ones(len(z)), np.zeros((len(z), 3)), surface_depth=0.0, d_min=2.0)
+    assert use.surfacings == 3
+
+
 def test_starts_shifter_hotel_and_calls() -> None:
     cfg = EnergyConfig()
     t = np.arange(8) * 10.0

@@ -33,6 +33,9 @@ from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from typing import NamedTuple
 
+import numpy as np
+from numpy.typing import NDArray
+
 from glider_ros.model.params import GliderConfigError, param
 
 __all__ = [
@@ -155,6 +158,13 @@ class Current(ABC):
         """v_c (north, east) m/s at (n, e, d) and t."""
         return self.sample(t, n, e, d).v
 
+    def velocities(self, t: NDArray[np.float64], pos_ned: NDArray[np.float64]
+                   ) -> NDArray[np.float64]:
+        """(N, 2) v_c (north, east) m/s at the (N, 3) NED positions (m) ``pos_ned`` and the
+        times ``t`` (s)."""
+        return np.array([self.velocity(float(ti), *p) for ti, p in
+                         zip(t, pos_ned, strict=True)], dtype=float).reshape(len(t), 2)
+
     def check_position(self, n: float, e: float, d: float, what: str) -> None:  # noqa: B027
         """Raise GliderConfigError when (n, e, d) lies outside the field (``what`` names it);
         analytic sources cover all space."""
@@ -170,6 +180,10 @@ class UniformCurrent(Current):
 
     def sample(self, t: float, n: float, e: float, d: float) -> CurrentSample:
         return self._sample
+
+    def velocities(self, t: NDArray[np.float64], pos_ned: NDArray[np.float64]
+                   ) -> NDArray[np.float64]:
+        return np.tile(np.array(self._sample.v, dtype=float), (len(t), 1))
 
 
 class ProfileCurrent(Current):

@@ -145,14 +145,14 @@ def _starts(out_rate: NDArray[np.float64], on_rate: float) -> int:
 
 
 def _surfacings(depth: NDArray[np.float64], surface_depth: float, d_min: float) -> int:
-    """Crossings of ``surface_depth`` from below after having been below ``d_min``."""
-    n, armed = 0, False
-    for z in depth:
-        if z >= d_min:
-            armed = True
-        elif armed and z <= surface_depth:
-            n, armed = n + 1, False
-    return n
+    """Crossings of ``surface_depth`` from below after having been below ``d_min``: a
+    sample at ``d_min`` or deeper arms the count, the first one at ``surface_depth`` or
+    shallower after it counts one surfacing and disarms it."""
+    z = np.asarray(depth, dtype=float)
+    deep = z >= d_min
+    top = ~deep & (z <= surface_depth)
+    seq = deep[deep | top]  # the arming (True) and surface (False) samples in order
+    return int(np.count_nonzero(seq[:-1] & ~seq[1:]))
 
 
 def mission_energy(cfg: EnergyConfig, gravity: float, t: ArrayLike, depth: ArrayLike,

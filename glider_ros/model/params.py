@@ -20,7 +20,7 @@ import re
 import types
 import typing
 from collections.abc import Mapping
-from functools import cached_property
+from functools import cache, cached_property
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -345,6 +345,12 @@ def _convert(value: Any, typ: Any, where: str) -> Any:
     raise TypeError(f"{where}: unsupported field type {typ!r}")
 
 
+@cache
+def _type_hints(cls: type) -> dict[str, Any]:
+    """``typing.get_type_hints`` of a dataclass, evaluated once per class."""
+    return typing.get_type_hints(cls)
+
+
 def section_to_dataclass(cls: type[T], section: Any, file: str | Path, section_name: str) -> T:
     """Validate a parameter section and build the dataclass ``cls`` from it.
 
@@ -368,7 +374,7 @@ def section_to_dataclass(cls: type[T], section: Any, file: str | Path, section_n
     if not isinstance(section, Mapping):
         raise GliderConfigError(f"{file}: section '{section_name}' missing or not a mapping")
     fields = {f.name: f for f in dataclasses.fields(cls) if f.init}
-    hints = typing.get_type_hints(cls)
+    hints = _type_hints(cls)
     unknown = sorted(set(section) - set(fields))
     if unknown:
         raise GliderConfigError(

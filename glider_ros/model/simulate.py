@@ -27,6 +27,7 @@ it ``TIMEOUT``; otherwise the guidance's outcome stands (:mod:`glider_ros.model.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
@@ -152,12 +153,14 @@ def _entry(eq: Equilibrium) -> tuple[float, tuple[float, float, float], float]:
     return (eq.xi, eq.r_p, eq.m_b)
 
 
+@functools.lru_cache(maxsize=64)
 def build_glide_set(veh: Vehicle, cfg: GuidanceConfig, model: str) -> GlideSet:
     """Equilibria the guidance steers to (thesis §4.1.2, §4.2.2).
 
     Down glides: ξ_down at speed V_d (fixes m_bd); up glides: ξ_up with m_bu of the same
     |m_0| (``opposite_ballast``); 3D final spiral: ξ_up, roll ``spiral_roll_deg``, ballast m_bu.
-    r_P3 = ``guidance.r_p3`` throughout.
+    r_P3 = ``guidance.r_p3`` throughout. Cached (all three arguments and the result are
+    immutable): a sweep over targets and currents solves them once per vehicle.
     """
     down = straight_glide(veh, cfg.xi_down, V=cfg.V_d, r_p3=cfg.r_p3)
     m_bu = opposite_ballast(veh, down.m_b)
@@ -458,8 +461,7 @@ class Mission:
         current = loop.current
         if current is not None:
             pos = track.pos_ned
-            res.current_ne = np.array([current.velocity(t, *p) for t, p in zip(res.t, pos,
-                                                                                strict=True)])
+            res.current_ne = current.velocities(res.t, pos)
             res.metrics.update(current_metrics(res.t, pos, res.current_ne, self.target_ned,
                                                res.metrics.get("closest_approach_time_s")))
             if guidance.unreachable is not None:

@@ -26,7 +26,8 @@ from glider_ros.model.outcome import Outcome, OutcomeReason
 if TYPE_CHECKING:
     from glider_ros.model.simulate import MissionResult
 
-__all__ = ["MissionTrack", "euler_from_quaternions", "events_from_series", "track_from_result"]
+__all__ = ["MissionTrack", "euler_from_quaternions", "events_from_series", "positions_ned",
+           "track_from_result"]
 
 Array = NDArray[np.float64]
 
@@ -89,16 +90,23 @@ def euler_from_quaternions(q: Array) -> Array:
     return np.column_stack([psi, theta, phi])
 
 
+def positions_ned(model: str, x: Array) -> Array:
+    """(N, 3) positions NED (m) of the (N, 20) X3 or (N, 11) planar X2 states ``x`` (the
+    planar track in the north-down plane)."""
+    if model == "planar":
+        return np.column_stack([x[:, 0], np.zeros(len(x)), x[:, 1]])
+    return x[:, 0:3].copy()
+
+
 def track_from_result(res: MissionResult) -> MissionTrack:
     """The track of a headless :class:`~glider_ros.model.simulate.MissionResult`."""
     x, n = res.x, len(res.t)
+    pos = positions_ned(res.model, x)
     if res.model == "planar":
-        pos = np.column_stack([x[:, 0], np.zeros(n), x[:, 1]])
         euler = np.column_stack([np.zeros(n), x[:, 2], np.zeros(n)])
         r_p = np.column_stack([x[:, 6], np.zeros(n), x[:, 7]])
         m_b = x[:, 10]
     else:
-        pos = x[:, 0:3].copy()
         euler = euler_from_quaternions(x[:, 3:7])
         r_p, m_b = x[:, 13:16].copy(), x[:, 19].copy()
     target = np.full((n, 3), np.nan)

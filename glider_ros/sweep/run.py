@@ -15,7 +15,7 @@ import numpy as np
 
 from glider_ros.model.guidance import GuidanceConfig
 from glider_ros.model.simulate import MissionResult, build_mission
-from glider_ros.model.track import track_from_result
+from glider_ros.model.track import positions_ned
 from glider_ros.sweep.spec import Sweep
 
 __all__ = ["FAILED", "METRIC_COLUMNS", "TRACK_PERIOD_S", "mission_outcome", "run_chunk",
@@ -57,7 +57,7 @@ def _metric_values(m: dict[str, Any]) -> dict[str, float | None]:
 
 
 def _track(res: MissionResult) -> tuple[list[float], list[float], list[float]]:
-    pos = track_from_result(res).pos_ned
+    pos = positions_ned(res.model, res.x)
     if len(res.t) < 2:
         return pos[:, 0].tolist(), pos[:, 1].tolist(), pos[:, 2].tolist()
     every = max(1, round(TRACK_PERIOD_S / float(res.t[1] - res.t[0])))
