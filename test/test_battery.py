@@ -1,7 +1,8 @@
-"""The battery (issue 15 item 2): the mission limit "surface and end below X %" headless and
-through the graph (real processes, DDS, the recorder), the simulator's ``battery`` topic
-(sensor_msgs/BatteryState) equal to the headless account, the summary's and the bag's energy
-by consumer, the energy figure; bad battery messages refused."""
+"""The battery (issue 15 item 2): the mission limit "surface and end below X %" and the empty
+battery that ends a mission, headless and through the graph (real processes, DDS, the
+recorder), the simulator's ``battery`` topic (sensor_msgs/BatteryState) equal to the headless
+account, the summary's and the bag's energy by consumer, the energy figure; bad battery
+messages refused."""
 
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 from PIL import Image
 from sensor_msgs.msg import BatteryState
 
@@ -64,9 +66,49 @@ def test_low_battery_surfaces_and_ends_headless() -> None:
 
 def test_no_limit_without_end_below_and_fast_loop_refuses_a_limit() -> None:
     sc = load_scenario('aligned_3d')
-    assert sc.energy.end_below == 0.0 and build_mission(sc).loop.meter is None
+    assert sc.energy.end_below == 0.0 and not build_mission(sc).loop.meter.below_limit
     with pytest.raises(FastLoopUnsupportedError, match='end_below'):
         run_fast(build_mission(load_scenario(SCENARIO)))
+
+
+EMPTY_WH = 0.05  # Wh: aligned_3d runs out in its first dive, at 279.8 s
+
+
+def _empty_scenario(tmp_path: Path) -> Path:
+    """aligned_3d on a battery it empties in its first dive, no limit (a file)."""
+    base = load_scenario('aligned_3d')
+    doc = yaml.safe_load(base.files[1].read_text())
+    params = doc['/**']['ros__parameters']
+    params['scenario'].update(name='empty_battery_3d', vehicle_file=str(base.files[0]))
+    params['energy'] = {'battery_capacity_wh': EMPTY_WH}
+    path = tmp_path / 'empty_battery_3d.yaml'
+    path.write_text(yaml.safe_dump(doc))
+    return path
+
+
+def test_empty_battery_ends_the_mission_headless(tmp_path: Path) -> None:
+    """The first period whose account empties the battery ends the mission there: outcome
+    aborted, reason battery_empty (exit 4), the halt saying so; the compiled loop, which
+    cannot stop there, refuses such a run instead of flying on."""
+    sc = load_scenario(str(_empty_scenario(tmp_path)))
+    res = build_mission(sc).run()
+    assert (res.outcome, res.outcome_reason) == (Outcome.ABORTED, OutcomeReason.BATTERY_EMPTY)
+    assert exit_status(res.outcome) == 4 and not res.complete
+    assert res.halt.startswith('battery empty at t = ') and 'pump off' in res.halt
+    tr, g = track_from_result(res), sc.guidance
+    meter = battery_meter(sc)
+    for k in range(len(res.t) - 1):
+        assert not meter.empty, k  # nothing ended it before
+        meter.step(0.1, tr.pos_ned[k, 2], tr.m_b[k + 1] - tr.m_b[k],
+                   float(np.linalg.norm(tr.r_p[k + 1] - tr.r_p[k])), tr.pos_ned[k + 1, 2])
+    spent = mission_energy(sc.energy, sc.vehicle.g, res.t, tr.pos_ned[:, 2], tr.m_b, tr.r_p,
+                           g.surface_depth, g.d_min).total
+    assert spent < EMPTY_WH * WH  # the state of the last row still had charge ...
+    assert res.metrics['max_depth_m'] > 20.0  # ... mid-dive
+    assert res.halt == f'battery empty at t = {res.t[-1] + 0.1:.1f} s: the actuators ' \
+        'stopped (pump off, shifter holding)'
+    with pytest.raises(FastLoopUnsupportedError, match='battery ran out'):
+        run_fast(build_mission(sc))
 
 
 def test_battery_message_and_refusals() -> None:
@@ -130,3 +172,24 @@ def test_low_battery_through_the_graph(ros_env: dict[str, str], tmp_path: Path) 
         1.0 - ours['energy']['energy_total_wh'] * WH / sc.energy.battery_capacity, abs=1e-5)
     with Image.open(run / 'analysis' / 'energy.png') as img:
         assert img.size[0] > 400 and len(img.getcolors(1 << 16) or range(1 << 16)) > 8
+
+
+def test_empty_battery_through_the_graph(ros_env: dict[str, str], tmp_path: Path) -> None:
+    """The simulator stops at the same period as the headless loop, publishes the empty
+    battery first, and the runner's outcome is aborted / battery_empty (exit 4)."""
+    path = _empty_scenario(tmp_path)
+    out = subprocess.run([*MISSION, str(path), '--json', '--runs', str(tmp_path / 'runs'),
+                          '--wall-limit', '300'],
+                         env=ros_env, capture_output=True, text=True, timeout=400)
+    assert out.stdout.strip(), out.stderr
+    doc = json.loads(out.stdout)
+    res = build_mission(load_scenario(str(path))).run()
+    assert out.returncode == 4, out.stderr
+    assert doc['stopped_by'] == 'simulator_halted'
+    m = doc['metrics']
+    assert (m['outcome'], m['outcome_reason']) == ('aborted', 'battery_empty')
+    assert res.halt in doc['reason']  # the same period, the same words
+    s = load_series(Path(doc['run_dir']) / 'bag')
+    before = s.t_battery < s.t_battery[-1]  # (a halted simulator republishes its state)
+    assert s.battery_fraction[-1] == 0.0 and np.all(s.battery_fraction[before] > 0.0)
+    assert s.t_battery[-1] == pytest.approx(res.t[-1] + 0.1)

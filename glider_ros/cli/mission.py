@@ -54,6 +54,7 @@ from glider_ros.model.mission import MissionPlan, apply_mission, load_mission, p
 from glider_ros.model.outcome import OutcomeReason, exit_status
 from glider_ros.model.params import GliderConfigError
 from glider_ros.model.scenario import Scenario, list_scenarios, load_scenario
+from glider_ros.model.simulate import halt_stop
 from glider_ros.model.waypoint_metrics import leg_rows, legs_to_text, waypoint_metrics
 from glider_ros.ros.graph import (
     Graph,
@@ -384,6 +385,8 @@ def run(sc: Scenario, *, lockstep: bool, rtf: float, namespace: str, record: boo
         notes.append(f'the recorder lost {sum(lost.values())} message(s): ' + ', '.join(
             f'{topic} {n}' for topic, n in lost.items()))
     stop = STOP_REASONS.get(stopped_by, OutcomeReason.CANCELLED)
+    if stopped_by == 'simulator_halted' and watch.halted is not None:
+        stop = halt_stop(watch.halted)  # an empty battery, or any other halt
     if stop == OutcomeReason.HALTED and watch.guidance_lost is not None:
         # the controller flew to the surface without guidance: that is why it halted
         stop = OutcomeReason.GUIDANCE_LOST

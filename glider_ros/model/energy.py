@@ -108,12 +108,21 @@ def interval_energy(cfg: EnergyConfig, gravity: float, dt: ArrayLike, depth: Arr
     cancels. The ballast rate is held over a control period (ṁ_b = u4, eq. 2.9), so Δm_b is
     the rate times the period, and afloat between dives (no pumping) it is zero.
     """
-    dt, z = np.asarray(dt, dtype=float), np.asarray(depth, dtype=float)
-    out = np.maximum(-np.asarray(delta_m_b, dtype=float), 0.0)  # kg pumped out
-    pump = gravity * np.maximum(z, 0.0) * out / cfg.pump_efficiency
-    shifter = cfg.shifter_energy_per_m * np.asarray(travel, dtype=float)
-    hotel = np.where(z <= surface_depth, cfg.hotel_power_surface, cfg.hotel_power_diving) * dt
+    # written with operators that serve floats (the meter, every control period: no numpy
+    # call) and arrays alike
+    dt, z, dm, travel = (_values(v) for v in (dt, depth, delta_m_b, travel))
+    out = -dm * (dm < 0.0)  # kg pumped out
+    pump = gravity * (z * (z > 0.0)) * out / cfg.pump_efficiency
+    shifter = cfg.shifter_energy_per_m * travel
+    surface = z <= surface_depth
+    hotel = (cfg.hotel_power_diving
+             + (cfg.hotel_power_surface - cfg.hotel_power_diving) * surface) * dt
     return pump, shifter, hotel
+
+
+def _values(v: ArrayLike) -> Any:
+    """A float as it is, anything else as a float array."""
+    return v if isinstance(v, float) else np.asarray(v, dtype=float)
 
 
 @dataclass
@@ -211,7 +220,8 @@ class EnergyMeter:
         ``next_depth`` m."""
         cfg, use = self.cfg, self.use
         pump, shifter, hotel = (float(e) for e in interval_energy(
-            cfg, self.gravity, dt, depth, delta_m_b, travel, self.surface_depth))
+            cfg, self.gravity, float(dt), float(depth), float(delta_m_b), float(travel),
+            self.surface_depth))
         pumping = dt > 0.0 and -delta_m_b / dt > cfg.pump_on_rate
         starts = int(pumping and not self._pumping)
         self._pumping = pumping
@@ -240,6 +250,12 @@ class EnergyMeter:
     def fraction(self) -> float:
         """State of charge (0-1)."""
         return self.remaining / self.cfg.battery_capacity
+
+    @property
+    def empty(self) -> bool:
+        """Nothing left: the battery cannot power the actuators any more (docs/MODEL.md
+        "Energy", the empty battery)."""
+        return self.cfg.battery_capacity * self.cfg.initial_charge <= self.use.total
 
     @property
     def below_limit(self) -> bool:

@@ -41,6 +41,7 @@ class OutcomeReason(IntEnum):
     WALL_LIMIT = 9  # timeout: the runner's wall-time limit
     LOW_BATTERY = 10  # aborted: the battery fell below energy.end_below; the glider surfaced
     NAVIGATION_LOST = 11  # aborted: no navigation estimate for too long; glided to the surface
+    BATTERY_EMPTY = 12  # aborted: the battery ran out; the actuators stopped where it was
 
 
 #: outcomes after which a mission tool exits with status 0
@@ -66,6 +67,7 @@ _STOPPED = {
     OutcomeReason.GUIDANCE_LOST: Outcome.ABORTED,
     OutcomeReason.CANCELLED: Outcome.ABORTED,
     OutcomeReason.NODE_DIED: Outcome.ABORTED,
+    OutcomeReason.BATTERY_EMPTY: Outcome.ABORTED,
 }
 
 
@@ -73,8 +75,8 @@ def final_outcome(complete: bool, guidance: Outcome, reason: OutcomeReason,
                   stop: OutcomeReason | None) -> tuple[Outcome, OutcomeReason]:
     """The mission's outcome: the guidance's (``guidance``, ``reason``) once it ended the
     mission (``complete``), else what stopped the run (``stop``: a time limit is a TIMEOUT,
-    a halt, a lost guidance, a cancel or a node death ABORTED), else (a record that just ends)
-    the guidance's so far."""
+    a halt, a lost guidance, a cancel, a node death or an empty battery ABORTED), else (a
+    record that just ends) the guidance's so far."""
     if complete:
         return guidance, reason
     if stop is not None:

@@ -21,8 +21,10 @@ The stops the simulator node applies live here too (:func:`halt_reason`), so a h
 halts where the graph would: a state that is not finite or whose speed or body rate exceeds
 ``MAX_SPEED`` / ``MAX_RATE`` (diverged: the state is refused), and a glider risen
 ``SURFACE_BREACH`` above the surface without the guidance ending the mission (the model has
-no free surface). Either ends the mission ``ABORTED`` (reason ``HALTED``); the time limit ends
-it ``TIMEOUT``; otherwise the guidance's outcome stands (:mod:`glider_ros.model.outcome`).
+no free surface). Either ends the mission ``ABORTED`` (reason ``HALTED``); an empty battery
+(the actuators can do nothing more: :func:`battery_empty_halt`) ends it ``ABORTED`` (reason
+``BATTERY_EMPTY``); the time limit ends it ``TIMEOUT``; otherwise the guidance's outcome
+stands (:mod:`glider_ros.model.outcome`).
 """
 
 from __future__ import annotations
@@ -82,6 +84,7 @@ from glider_ros.model.waypoint_guidance import WaypointGuidance
 from glider_ros.model.waypoint_metrics import waypoint_metrics
 
 __all__ = [
+    "BATTERY_EMPTY",
     "MAX_RATE",
     "MAX_SPEED",
     "SURFACE_BREACH",
@@ -89,6 +92,7 @@ __all__ = [
     "GlideSet",
     "Mission",
     "MissionResult",
+    "battery_empty_halt",
     "battery_meter",
     "build_ctd",
     "build_glide_set",
@@ -96,6 +100,7 @@ __all__ = [
     "diverged",
     "equilibrium_setpoints",
     "halt_reason",
+    "halt_stop",
     "initial_state",
 ]
 
@@ -106,6 +111,7 @@ MAX_RATE = 5.0  # rad/s: a body rate above this counts as diverged
 #: m: the model has no free surface; a glider this far above it (z < -SURFACE_BREACH) has left
 #: the water without guidance ending the mission (guidance lost: the controller's abort glide)
 SURFACE_BREACH = 1.0
+BATTERY_EMPTY = "battery empty"  # how the halt of an empty battery starts
 
 
 def diverged(x: Sequence[float], planar: bool, max_speed: float = MAX_SPEED,
@@ -124,6 +130,19 @@ def diverged(x: Sequence[float], planar: bool, max_speed: float = MAX_SPEED,
     if rate > max_rate:
         return f"diverged (body rate {rate:.3g} rad/s > max_rate {max_rate:g})"
     return ""
+
+
+def battery_empty_halt(t: float) -> str:
+    """The halt of a battery that ran out at ``t`` s (the simulator's words, which the
+    mission runner reads: :func:`halt_stop`)."""
+    return f"{BATTERY_EMPTY} at t = {t:.1f} s: the actuators stopped (pump off, shifter holding)"
+
+
+def halt_stop(halt: str) -> OutcomeReason:
+    """The outcome reason of a run halted for ``halt`` (:func:`battery_empty_halt` or any
+    other halt)."""
+    return OutcomeReason.BATTERY_EMPTY if halt.startswith(BATTERY_EMPTY) \
+        else OutcomeReason.HALTED
 
 
 def halt_reason(x: Sequence[float], planar: bool, max_speed: float = MAX_SPEED,
@@ -249,7 +268,8 @@ class ClosedLoop:
     meter : EnergyMeter, optional
         The battery, accounted every period (:meth:`account`); below its limit
         (``energy.end_below``) the guidance is told at each sample
-        (:meth:`~glider_ros.model.guidance.Guidance3D.battery_low`). None = no limit.
+        (:meth:`~glider_ros.model.guidance.Guidance3D.battery_low`); :class:`Mission`
+        halts when it is empty. None = not accounted.
     """
 
     def __init__(self, veh: Vehicle, model: str, controller: Controller,
@@ -444,6 +464,9 @@ class Mission:
             if halt:
                 halt = f"state {halt} at t = {t + loop.timing.control_period:.1f} s"
                 break
+            if loop.meter is not None and loop.meter.empty:  # as the simulator node halts
+                halt = battery_empty_halt(t + loop.timing.control_period)
+                break
         return self.finish(self._result(guidance.mission_state == MissionState.COMPLETE, halt))
 
     def finish(self, res: MissionResult) -> MissionResult:
@@ -451,7 +474,7 @@ class Mission:
         result (of :meth:`run` or of the compiled loop, ``glider_ros.model.fast``)."""
         loop, guidance = self.loop, self.loop.guidance
         schedule = isinstance(guidance, ScheduleGuidance) and not res.halt
-        stop = OutcomeReason.HALTED if res.halt else OutcomeReason.TIME_LIMIT
+        stop = halt_stop(res.halt) if res.halt else OutcomeReason.TIME_LIMIT
         res.outcome, res.outcome_reason = (Outcome.FINISHED, OutcomeReason.NONE) if schedule \
             else final_outcome(res.complete, guidance.outcome, guidance.outcome_reason, stop)
         res.miss_distance = guidance.miss_distance
@@ -573,8 +596,8 @@ def build_mission(sc: Scenario, integrator: str = "rk4",
         surface = SurfacePhase(sc.vehicle, glides.down, current)
     if nav.estimate:  # the depth flown is the pressure's: the surface reads deeper than 0
         guidance.surface_tolerance = surface_reading(sc.sensors)
-    # the mission limit: the battery is accounted as it flies
-    meter = battery_meter(sc) if sc.energy.end_below > 0.0 else None
+    # the battery is accounted as it flies (its limit, an empty battery), as the simulator's
+    meter = battery_meter(sc)
     ctd, ctd_every = build_ctd(sc, timing, current)
     loop = ClosedLoop(sc.vehicle, sc.info.model, ctrl, guidance, timing, x0,
                       integrator=integrator, current=current, onboard=onboard, surface=surface,

@@ -32,7 +32,9 @@ commands come back.  In real time it never integrates on a command more than
 factor drops, and it says once that it cannot keep the requested factor (and reports the
 achieved factor at the mission's end).  A non-finite or diverging state stops the
 integration, and so does a glider risen SURFACE_BREACH above the surface (the model has no
-free surface; guidance ends a mission before that), and the time limit: the reason is then
+free surface; guidance ends a mission before that), an empty battery (the actuators stop
+for good: the pump pumps no more, the shifter holds; the state of zero charge is published
+first) and the time limit: the reason is then
 published once on ``simulator_halted`` (``std_msgs/String``, latched), where a mission runner
 reads it.
 
@@ -69,6 +71,7 @@ from glider_ros.model.simulate import (
     MAX_RATE,
     MAX_SPEED,
     SURFACE_BREACH,
+    battery_empty_halt,
     battery_meter,
     build_mission,
     diverged,
@@ -336,6 +339,10 @@ class SimulatorNode(GliderNode):
         self.x = x
         self.gate.stepped(time.monotonic())
         self.publish_state()
+        assert self.loop.meter is not None
+        if self.loop.meter.empty:
+            self.halt(f'{battery_empty_halt(t_next)}: integration stopped')
+            return
         z = x[1] if self.planar else x[2]
         if z < -SURFACE_BREACH:
             self.halt(f'glider at the surface (depth {z:.1f} m) at t = {t_next:.1f} s with no '

@@ -68,6 +68,9 @@ uint8 REASON_WALL_LIMIT=9
 uint8 REASON_LOW_BATTERY=10
 # aborted: no navigation estimate for navigation.lost_after s: glided up to the surface
 uint8 REASON_NAVIGATION_LOST=11
+# aborted: the battery ran out: the actuators stopped (pump off, shifter holding), the
+# simulation ended there
+uint8 REASON_BATTERY_EMPTY=12
 
 # one of OUTCOME_*, set as soon as it is decided (mission_state may still be SURFACING)
 uint8 outcome

@@ -113,8 +113,8 @@ def run_fast(mission: Mission) -> MissionResult:
     Raises
     ------
     FastLoopUnsupportedError
-        The DOP853 integrator, a current that is not uniform and steady, or a guidance
-        without a compiled twin.
+        The DOP853 integrator, a current that is not uniform and steady, a guidance
+        without a compiled twin, a battery limit, or a battery that ran out.
     """
     loop = mission.loop
     if loop.integrator != "rk4":
@@ -122,7 +122,8 @@ def run_fast(mission: Mission) -> MissionResult:
     if getattr(loop, "onboard", None) is not None or getattr(loop, "surface", None) is not None:
         raise FastLoopUnsupportedError("fast loop: the true state only (no onboard navigation "
                                        "or surface phase); use loop: scalar")
-    if getattr(loop, "meter", None) is not None:
+    meter = getattr(loop, "meter", None)
+    if meter is not None and meter.cfg.end_below > 0.0:
         raise FastLoopUnsupportedError("fast loop: no battery limit (energy.end_below); use "
                                        "loop: scalar")
     if getattr(loop, "ctd", None) is not None:
@@ -191,4 +192,11 @@ def run_fast(mission: Mission) -> MissionResult:
     reached = [e for e in new_events if e.kind == "unreachable_against_current"]
     if reached:
         g.unreachable = dict(reached[0].data)
-    return mission.finish(res)
+    res = mission.finish(res)
+    spent = res.metrics.get("energy", {}).get("energy_total_wh")
+    if meter is not None and spent is not None and \
+            spent >= meter.cfg.battery_capacity_wh * meter.cfg.initial_charge:
+        raise FastLoopUnsupportedError(f"fast loop: the battery ran out ({spent:.4g} Wh "
+                                       "spent), which only the scalar loop stops at; use "
+                                       "loop: scalar")
+    return res
