@@ -78,6 +78,9 @@ def main() -> int:
           f"{s['sim_time_total_s']:.0f} simulated s")
     print(f"  aggregate: {agg:,.0f} simulated s per wall s (aim >= {AIM:,.0f}); runs alone "
           f"{s['sim_per_wall_s']:,.0f}")
+    print(f"  the workers' CPU: {s['worker_cpu_time_s']:.1f} s, "
+          f"{s['sim_per_worker_cpu_s']:,.0f} simulated s per CPU s (x{cores} = "
+          f"{s['sim_per_worker_cpu_s'] * cores:,.0f}: the runs alone on idle cores)")
     print(f"  scalar loop: {scalar:,.0f} simulated s per wall s on one core "
           f"({SCALAR_RUNS} of the same runs), x{cores} cores = {scalar * cores:,.0f}; "
           f"sweep / that = {agg / (scalar * cores):.1f}x")

@@ -141,6 +141,7 @@ def test_local_cluster_failed_rows_resume_and_identical_table(tmp_path: Path) ->
                for r in table if r["outcome"] != "failed")
     assert a.summary["failed"] == len(bad) and a.summary["runs"] == 8
     assert a.summary["success_rate"] == pytest.approx((8 - len(bad)) / 8)
+    assert 0.0 < a.summary["worker_cpu_time_s"] and a.summary["sim_per_worker_cpu_s"] > 0.0
     assert {p.name for p in a.figures} >= {"miss_distance.png", "tracks.png",
                                           "sensitivity.png"}
     reference = a.table.read_bytes()
@@ -157,6 +158,21 @@ def test_local_cluster_failed_rows_resume_and_identical_table(tmp_path: Path) ->
     # the same file and seed elsewhere, other workers and chunks: the identical table
     b = execute(load_sweep(f), tmp_path / "b", workers=1, chunk=4)
     assert b.table.read_bytes() == reference
+
+
+def test_journal_keeps_one_row_per_run_across_tasks_and_sessions(tmp_path: Path) -> None:
+    from glider_ros.sweep.results import Journal
+
+    j = Journal(tmp_path / JOURNAL)
+    assert [r["run"] for r in j.add([{"run": 0, "x": 1}, {"run": 2, "x": 1}])] == [0, 2]
+    # a task finished twice (its worker died after sending) and a run repeated in a task
+    assert [r["run"] for r in j.add([{"run": 2, "x": 9}, {"run": 1, "x": 1},
+                                     {"run": 1, "x": 9}])] == [1]
+    assert j.add([{"run": 0, "x": 9}]) == []
+    j.close()
+    lines = [json.loads(line) for line in (tmp_path / JOURNAL).read_text().splitlines()]
+    assert lines == [{"run": 0, "x": 1}, {"run": 2, "x": 1}, {"run": 1, "x": 1}]
+    assert Journal(tmp_path / JOURNAL).rows == {0: lines[0], 1: lines[2], 2: lines[1]}
 
 
 def _wait_rows(journal: Path, n: int, proc: subprocess.Popen, timeout: float) -> None:

@@ -75,18 +75,23 @@ class Journal:
                 self.rows.setdefault(int(row["run"]), row)
         self._fh = None
 
-    def add(self, row: dict[str, Any]) -> bool:
-        """Append ``row`` unless its run is already there; True if it was new."""
-        run = int(row["run"])
-        if run in self.rows:
-            return False
+    def add(self, rows: Iterable[dict[str, Any]]) -> list[dict[str, Any]]:
+        """Append the rows whose run is not there yet (one write and one fsync for all of
+        them, a task's worth); returns those new rows."""
+        new: dict[int, dict[str, Any]] = {}
+        for row in rows:
+            run = int(row["run"])
+            if run not in self.rows and run not in new:
+                new[run] = row
+        if not new:
+            return []
         if self._fh is None:
             self._fh = open(self.path, "a", encoding="utf-8")
-        self._fh.write(json.dumps(row, allow_nan=False) + "\n")
+        self._fh.write("".join(json.dumps(r, allow_nan=False) + "\n" for r in new.values()))
         self._fh.flush()
         os.fsync(self._fh.fileno())
-        self.rows[run] = row
-        return True
+        self.rows.update(new)
+        return list(new.values())
 
     def close(self) -> None:
         """Close the file (rows stay readable)."""

@@ -9,6 +9,7 @@ goes on.
 from __future__ import annotations
 
 import math
+import time
 from typing import Any
 
 import numpy as np
@@ -94,6 +95,8 @@ def run_one(sweep: Sweep, run: int, values: tuple[tuple[float, ...], ...]) -> di
 
 
 def run_chunk(sweep: Sweep, chunk: list[tuple[int, tuple[tuple[float, ...], ...]]]
-              ) -> list[dict[str, Any]]:
-    """Rows of a list of (run, values): one Dask task."""
-    return [run_one(sweep, run, values) for run, values in chunk]
+              ) -> tuple[list[dict[str, Any]], float]:
+    """(rows, CPU s the worker spent on them) of a list of (run, values): one Dask task."""
+    cpu0 = time.process_time()
+    rows = [run_one(sweep, run, values) for run, values in chunk]
+    return rows, time.process_time() - cpu0

@@ -37,6 +37,9 @@ __all__ = ["Progress", "SchedulerUnreachableError", "SweepOutput", "execute", "f
 JOURNAL = "journal.jsonl"
 TABLE = "results.parquet"
 SUMMARY = "summary.json"
+#: the most runs in one Dask task (tens of seconds of a worker at most: a killed worker loses
+#: little, and the progress line moves)
+MAX_CHUNK = 25
 STAMP = "sweep.json"  # which sweep (file digest, seed, samples) the directory holds
 
 
@@ -148,7 +151,7 @@ def execute(sweep: Sweep, out: Path, *, scheduler: str | None = None,
         Address of a running Dask scheduler (``tcp://host:8786``); None starts a local
         cluster of ``workers`` processes (default: one per core).
     chunk
-        Runs per task (default: about 8 tasks per worker, at most 10 runs each).
+        Runs per task (default: about 4 tasks per worker, at most ``MAX_CHUNK`` runs each).
     resume
         Continue the sweep already in ``out`` (its finished runs are not redone).
 
@@ -168,7 +171,8 @@ def execute(sweep: Sweep, out: Path, *, scheduler: str | None = None,
     pending = [(i, draws[i]) for i in range(sweep.samples) if i not in journal.rows]
     n_workers = workers or os.cpu_count() or 1
     t0 = time.perf_counter()
-    fresh_sim = 0.0
+    fresh_sim = fresh_cpu = 0.0
+    failed = sum(1 for r in journal.rows.values() if r["outcome"] == FAILED)
     try:
         if pending:
             if sweep.loop == "fast" and scheduler is None:
@@ -177,7 +181,7 @@ def execute(sweep: Sweep, out: Path, *, scheduler: str | None = None,
             try:
                 if scheduler is not None:
                     n_workers = max(1, len(client.scheduler_info().get("workers", {})))
-                size = chunk or max(1, min(10, math.ceil(len(pending) / (8 * n_workers))))
+                size = chunk or max(1, min(MAX_CHUNK, math.ceil(len(pending) / (4 * n_workers))))
                 chunks = [pending[i:i + size] for i in range(0, len(pending), size)]
                 tag = fingerprint(sweep)[:12]
                 remote = client.scatter(sweep, broadcast=True)
@@ -188,21 +192,20 @@ def execute(sweep: Sweep, out: Path, *, scheduler: str | None = None,
                 for fut in as_completed(list(futures), loop=client.loop):
                     c = futures[fut]
                     try:
-                        rows = fut.result()
+                        rows, cpu = fut.result()
                     except KilledWorker as exc:
-                        rows = _failed_rows(sweep, c, f"KilledWorker: {exc}")
+                        rows, cpu = _failed_rows(sweep, c, f"KilledWorker: {exc}"), 0.0
                     except Exception as exc:
-                        rows = _failed_rows(sweep, c, f"{type(exc).__name__}: {exc}")
-                    for row in rows:
-                        if journal.add(row):
-                            fresh_sim += row.get("sim_time_s") or 0.0
+                        rows, cpu = _failed_rows(sweep, c, f"{type(exc).__name__}: {exc}"), 0.0
+                    new = journal.add(rows)
+                    fresh_sim += sum(r.get("sim_time_s") or 0.0 for r in new)
+                    fresh_cpu += cpu
+                    failed += sum(1 for r in new if r["outcome"] == FAILED)
                     if progress is not None:
                         n = len(journal.rows)
                         el = time.perf_counter() - t0
                         rate = (n - done0) / el if el > 0 else 0.0
                         eta = (sweep.samples - n) / rate if rate > 0 else None
-                        failed = sum(1 for r in journal.rows.values()
-                                     if r["outcome"] == FAILED)
                         progress(Progress(n, failed, sweep.samples, el, eta))
             finally:
                 client.close()
@@ -220,6 +223,8 @@ def execute(sweep: Sweep, out: Path, *, scheduler: str | None = None,
         "scheduler": scheduler or "local", "runs_this_session": len(pending),
         "wall_time_s": wall,
         "sim_per_wall_s": fresh_sim / wall if pending and wall > 0 else None,
+        "worker_cpu_time_s": fresh_cpu,
+        "sim_per_worker_cpu_s": fresh_sim / fresh_cpu if fresh_cpu > 0 else None,
     }
     summary = summarize(rows, sweep.columns, head)
     atomic_write(out / SUMMARY, (json.dumps(summary, indent=2) + "\n").encode())
