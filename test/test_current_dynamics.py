@@ -36,28 +36,6 @@ from glider_ros.model.scenario import load_scenario, scenario_from_parameters
 from glider_ros.model.simulate import build_mission
 
 
-class _WaterFrameGuidance:
-    """The scenario's guidance, fed positions in the frame that drifts with a uniform
-    current: the whole closed loop then lives in the water frame."""
-
-    def __init__(self, inner: Any, v_c: tuple[float, float, float], planar: bool) -> None:
-        self._inner, self._v, self._planar = inner, v_c, planar
-
-    def _shift(self, t: float, x: tuple[float, ...]) -> tuple[float, ...]:
-        if self._planar:
-            return (x[0] - self._v[0] * t, x[1], *x[2:])
-        return (x[0] - self._v[0] * t, x[1] - self._v[1] * t, *x[2:])
-
-    def update(self, t: float, x: tuple[float, ...]) -> Any:
-        return self._inner.update(t, self._shift(t, x))
-
-    def set_target(self, t: float, target: Any, x: tuple[float, ...]) -> None:
-        self._inner.set_target(t, target, self._shift(t, x))
-
-    def __getattr__(self, name: str) -> Any:
-        return getattr(self._inner, name)
-
-
 @pytest.mark.parametrize(("scenario", "v_c"), [
     ("aligned_3d", (0.07, -0.12, 0.0)),
     ("target_700_100_2d", (0.15, 0.0, 0.0)),
@@ -69,13 +47,11 @@ def test_galilean_invariance_over_a_whole_mission(scenario: str,
     the position sums: 1.2e-9 m after 1380 m in 2D) over the whole mission."""
     sc = load_scenario(scenario)
     still = build_mission(sc).run()
-    # the guidance sees the water frame, so it must not allow for the current a second time
+    # toward a target fixed in the water: guidance flies the water frame (water_frame.py)
     moving_sc = dataclasses.replace(sc, current=CurrentConfig(
-        kind="uniform", north=v_c[0], east=v_c[1], compensate=False))
-    mission = build_mission(moving_sc)
+        kind="uniform", north=v_c[0], east=v_c[1], target_drifts=True))
+    moving = build_mission(moving_sc).run()
     planar = sc.info.model == "planar"
-    mission.loop.guidance = _WaterFrameGuidance(mission.loop.guidance, v_c, planar)
-    moving = mission.run()
     assert moving.complete and still.complete
     assert moving.x.shape == still.x.shape
     desc = MODEL_PLANAR if planar else MODEL_3D
@@ -227,3 +203,20 @@ def test_velocities_along_a_track_are_the_samples_velocities() -> None:
         assert v.shape == (50, 2)
         assert np.array_equal(v, [c.velocity(ti, *p) for ti, p in zip(t, pos, strict=True)])
         assert c.velocities(t[:0], pos[:0]).shape == (0, 2)
+
+
+def test_a_target_fixed_in_the_water_needs_a_uniform_current() -> None:
+    """target_drifts: a water frame exists only for water that moves as one (no shear, no
+    tide) and for guidance that sees the truth (not the navigator's estimate)."""
+    with pytest.raises(GliderConfigError, match="target_drifts needs kind 'uniform'"):
+        CurrentConfig(kind="profile", depths=(0.0,), profile_north=(0.1,), profile_east=(0.0,),
+                      target_drifts=True)
+    with pytest.raises(GliderConfigError, match="without a tide"):
+        CurrentConfig(kind="uniform", north=0.1, tide_amplitude=(0.1,),
+                      tide_direction_deg=(0.0,), tide_period=(600.0,), tide_phase_deg=(0.0,),
+                      target_drifts=True)
+    sc = load_scenario("crosscurrent_3d")  # flown on the navigator's estimate
+    assert sc.navigation.estimate and sc.current is not None
+    sc = dataclasses.replace(sc, current=dataclasses.replace(sc.current, target_drifts=True))
+    with pytest.raises(GliderConfigError, match="not on the navigator's estimate"):
+        build_mission(sc)

@@ -15,6 +15,7 @@ import pytest
 from glider_ros.bag.reader import iter_decoded
 from glider_ros.model.scenario import load_scenario
 from glider_ros.model.simulate import build_mission
+from glider_ros.ros.conversions import pose_twist_from_odometry
 
 MISSION = [sys.executable, '-m', 'glider_ros.cli.mission']
 TOL_M = 0.05
@@ -60,3 +61,32 @@ def test_cross_current_through_the_graph(ros_env: dict[str, str], tmp_path: Path
     assert abs(from_bag['drift_m'] - headless['drift_m']) < 0.5
     assert abs(from_bag['cross_track_max_m'] - headless['cross_track_max_m']) < TOL_M
     assert from_bag['current_max_m_s'] == pytest.approx(0.1, abs=1e-9)
+
+
+def test_galilean_invariance_through_the_graph(ros_env: dict[str, str], tmp_path: Path) -> None:
+    """drifting_target_3d (aligned_3d toward a target fixed in water moving at a uniform
+    0.14 m/s) through the graph: every recorded odom is the still-water headless aligned_3d
+    through the water (attitude, rates, velocity to 1e-9) and over ground its track plus
+    v_c·t (to 1e-9 m), over the whole mission."""
+    sc = load_scenario('drifting_target_3d')
+    cur = sc.current
+    assert cur is not None and cur.target_drifts
+    still = build_mission(load_scenario('aligned_3d')).run()
+    out = subprocess.run([*MISSION, 'drifting_target_3d', '--json', '--runs', str(tmp_path),
+                          '--wall-limit', '600'],
+                         env=ros_env, capture_output=True, text=True, timeout=700)
+    assert out.returncode == 0, out.stderr
+    assert json.loads(out.stdout)['stopped_by'] == 'complete'
+    odom = [m for _, m in iter_decoded(next(tmp_path.glob('*/bag')), ['/glider/odom'])]
+    t = np.array([m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in odom])
+    k = np.rint(t / sc.timing.control_period).astype(int)
+    flown = k < len(still.t)  # the graph holds its last samples a period or two longer
+    assert len(set(k[flown])) == len(still.t)  # every sample of the whole mission
+    k = k[flown]
+    graph = np.array([pose_twist_from_odometry(m) for m, f in zip(odom, flown, strict=True)
+                      if f])
+    ref = still.x[k, :13]
+    np.testing.assert_allclose(graph[:, 3:], ref[:, 3:], rtol=0.0, atol=1e-9)
+    drift = np.outer(k * sc.timing.control_period, (cur.north, cur.east, 0.0))
+    np.testing.assert_allclose(graph[:, :3], ref[:, :3] + drift, rtol=1e-12, atol=1e-9)
+    assert np.abs(drift).max() > 100.0  # the water did carry the glider

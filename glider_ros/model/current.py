@@ -98,6 +98,10 @@ class CurrentConfig:
     min_speed_made_good: float = param(
         "m/s", "guidance: less than this along the course = unreachable against the current",
         default=0.02)
+    target_drifts: bool = param(
+        "-", "the target is fixed in the water (a drifter, a water mass): it drifts with the "
+        "uniform current and guidance flies in the water frame, no compensation",
+        default=False)
 
     def __post_init__(self) -> None:
         if self.kind not in ("uniform", "profile", "gridded"):
@@ -120,6 +124,9 @@ class CurrentConfig:
                                         "tide_period and tide_phase_deg need the same length")
             if any(p <= 0.0 for p in self.tide_period or ()):
                 raise GliderConfigError("current.tide_period: every period must be > 0")
+        if self.target_drifts and (self.kind != "uniform" or self.tide_amplitude is not None):
+            raise GliderConfigError("current.target_drifts needs kind 'uniform' without a "
+                                    "tide (water that moves as one frame)")
         if self.forecast_scale < 0.0:
             raise GliderConfigError("current.forecast_scale must be >= 0")
         peak = self.peak_speed_bound()

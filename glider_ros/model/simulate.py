@@ -75,11 +75,12 @@ from glider_ros.model.metrics import mission_metrics
 from glider_ros.model.mission import Leg, MissionPlan
 from glider_ros.model.navigation import Onboard
 from glider_ros.model.outcome import Outcome, OutcomeReason, final_outcome
-from glider_ros.model.params import Vehicle
+from glider_ros.model.params import GliderConfigError, Vehicle
 from glider_ros.model.scenario import Scenario, TimingConfig, config_dir
 from glider_ros.model.sensors import surface_reading
 from glider_ros.model.surface import SurfacePhase
 from glider_ros.model.track import track_from_result
+from glider_ros.model.water_frame import WaterFrameGuidance
 from glider_ros.model.waypoint_guidance import WaypointGuidance
 from glider_ros.model.waypoint_metrics import waypoint_metrics
 
@@ -273,8 +274,9 @@ class ClosedLoop:
     """
 
     def __init__(self, veh: Vehicle, model: str, controller: Controller,
-                 guidance: Guidance2D | Guidance3D | ScheduleGuidance, timing: TimingConfig,
-                 x0: Sequence[float], t0: float = 0.0, integrator: str = "rk4",
+                 guidance: Guidance2D | Guidance3D | ScheduleGuidance | WaterFrameGuidance,
+                 timing: TimingConfig, x0: Sequence[float], t0: float = 0.0,
+                 integrator: str = "rk4",
                  current: Current | None = None, onboard: Onboard | None = None,
                  surface: SurfacePhase | None = None, meter: EnergyMeter | None = None,
                  ctd: CTD | None = None, ctd_every: int = 1) -> None:
@@ -567,7 +569,7 @@ def build_mission(sc: Scenario, integrator: str = "rk4",
     glides = build_glide_set(sc.vehicle, sc.guidance, sc.info.model)
     nav = sc.navigation
     policy = nav.policy if nav.policy.active else None
-    guidance: Guidance2D | Guidance3D | ScheduleGuidance
+    guidance: Guidance2D | Guidance3D | ScheduleGuidance | WaterFrameGuidance
     if sc.schedule is not None:
         guidance = _schedule_guidance(sc, glides)
     elif sc.info.model == "planar":
@@ -582,7 +584,13 @@ def build_mission(sc: Scenario, integrator: str = "rk4",
         if sc.target is not None:
             current.check_position(*sc.target.position_ned, "target")
         assert sc.current is not None
-        if not nav.estimate:  # on the estimate the navigator's current is flown (Onboard)
+        if sc.current.target_drifts:
+            if nav.estimate:
+                raise GliderConfigError("current.target_drifts: not on the navigator's "
+                                        "estimate (navigation.source truth)")
+            guidance = WaterFrameGuidance(guidance, describe(sc.info.model),
+                                          (sc.current.north, sc.current.east, 0.0))
+        elif not nav.estimate:  # on the estimate the navigator's current is flown (Onboard)
             guidance.set_current_estimate(forecast_of(sc.current, current),
                                           water_speed(glides), sc.current.min_speed_made_good)
     timing = timing or sc.timing
