@@ -85,3 +85,22 @@ def test_headless_refuses_the_same_files(body: str, expected: str, tmp_path: Pat
     assert headless_main([str(path)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and f': {expected}' in err[0], err
+
+
+def test_composed_command_gives_the_mission_overrides_to_every_node(tmp_path: Path) -> None:
+    """glider-mission --mission --composed: the mission's ``-p`` overrides come after the
+    parameter files (later wins) and reach every node of the process, as they reach each
+    process of node_command."""
+    from glider_ros.model.scenario import load_scenario
+    from glider_ros.ros.graph import composed_command, node_command
+
+    sc = load_scenario('aligned_3d')
+    extra = ['scenario.time_limit:=100.0', 'guidance.d_max:=40.0']
+    argv = composed_command(['simulator', 'controller', 'guidance'], sc, '/glider', True, 0.0,
+                            tmp_path / 'own.yaml', extra)
+    tail = [a for p in extra for a in ('-p', p)]
+    assert argv[-len(tail):] == tail
+    assert argv.index('--params-file') < len(argv) - len(tail)
+    assert node_command('guidance', sc, '/glider', True, 0.0, extra)[-len(tail):] == tail
+    own = yaml.safe_load((tmp_path / 'own.yaml').read_text())
+    assert own == {'/**/simulator': {'ros__parameters': {'real_time_factor': 0.0}}}

@@ -304,11 +304,11 @@ def run(sc: Scenario, *, lockstep: bool, rtf: float, namespace: str, record: boo
             graph.start('recorder', recorder_command(bag, sc, namespace, recorder,
                                                      log_dir / 'recorder_params.yaml',
                                                      plan))
+        extra = mission_params(sc) if plan is not None else ()
         if composed:
             graph.start('composed', composed_command(nodes(sc), sc, namespace, lockstep, rtf,
-                                                     log_dir / 'composed_params.yaml'))
+                                                     log_dir / 'composed_params.yaml', extra))
         else:
-            extra = mission_params(sc) if plan is not None else ()
             for name in nodes(sc):
                 graph.start(name, node_command(name, sc, namespace, lockstep, rtf, extra))
         ready = (lambda: not watch.missing() and watch.action.server_is_ready()) \
@@ -429,9 +429,6 @@ class _RefusalError(Exception):
 def _check(args: argparse.Namespace) -> float:
     """Refuse bad arguments before anything starts; return the real-time factor."""
     rtf = args.rtf if args.rtf is not None else (1.0 if args.real_time else 0.0)
-    if args.composed and args.mission is not None:
-        raise _RefusalError('--composed does not fly a --mission yet (the composed nodes take no '
-                            'per-mission parameters): run it without --composed')
     if not 0.0 <= rtf <= MAX_RTF or (args.real_time and rtf == 0.0):
         raise _RefusalError(f'--rtf must be in (0, {MAX_RTF:g}] (or 0 in lockstep: as fast as '
                        f'possible), not {rtf:g}')

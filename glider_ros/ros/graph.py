@@ -271,10 +271,11 @@ def node_command(name: str, sc: Scenario, namespace: str, lockstep: bool, rtf: f
 
 
 def composed_command(names: Sequence[str], sc: Scenario, namespace: str, lockstep: bool,
-                     rtf: float, params_file: Path) -> list[str]:
+                     rtf: float, params_file: Path, extra: Sequence[str] = ()) -> list[str]:
     """Command line of the nodes ``names`` in one process (``glider-composed``) flying ``sc``
     with the parameters :func:`node_command` gives each; the ones for one node only are
-    written to ``params_file`` (keyed ``/**/<node>``)."""
+    written to ``params_file`` (keyed ``/**/<node>``); ``extra`` (``key:=value``) reaches
+    every node, as :func:`node_command`'s."""
     vehicle, scenario = sc.files
     own: dict[str, dict[str, object]] = {'simulator': {'real_time_factor': float(rtf)}}
     if not lockstep:
@@ -283,7 +284,8 @@ def composed_command(names: Sequence[str], sc: Scenario, namespace: str, lockste
         {f'/**/{n}': {'ros__parameters': p} for n, p in own.items() if n in names}))
     return [*executable('composed'), *names, '--ros-args', '-r', f'__ns:={namespace}',
             '--params-file', str(vehicle), '--params-file', str(scenario),
-            '--params-file', str(params_file), '-p', f'lockstep:={str(lockstep).lower()}']
+            '--params-file', str(params_file), '-p', f'lockstep:={str(lockstep).lower()}',
+            *[a for p in extra for a in ('-p', p)]]
 
 
 # ---------------------------------------------------------------------------- readiness
