@@ -141,6 +141,16 @@ def test_local_cluster_failed_rows_resume_and_identical_table(tmp_path: Path) ->
                for r in table if r["outcome"] != "failed")
     assert a.summary["failed"] == len(bad) and a.summary["runs"] == 8
     assert a.summary["success_rate"] == pytest.approx((8 - len(bad)) / 8)
+    for r in table:  # the energy model's figures of every finished run
+        if r["outcome"] == "failed":
+            assert r["energy_total_wh"] is None
+            continue
+        parts = [r[f"energy_{c}_wh"] for c in ("pump", "shifter", "hotel", "comms")]
+        assert min(parts[:3]) > 0.0 <= parts[3]  # no call if the dive never armed it
+        assert r["energy_total_wh"] == pytest.approx(sum(parts))
+        assert 0.0 < r["wh_per_km"] < 100.0
+    assert a.summary["energy"]["energy_total_wh"]["n"] == 8 - len(bad)
+    assert a.summary["energy"]["wh_per_km"]["p50"] > 0.0
     assert 0.0 < a.summary["worker_cpu_time_s"] and a.summary["sim_per_worker_cpu_s"] > 0.0
     assert {p.name for p in a.figures} >= {"miss_distance.png", "tracks.png",
                                           "sensitivity.png"}

@@ -88,6 +88,10 @@ def main(argv: list[str] | None = None) -> int:
     for key in ("closest_approach_m", "surfacing_distance_m", "mission_time_s"):
         if s[key]:
             print(f"  {key:<17} median {fmt(s[key]['p50'])}, p95 {fmt(s[key]['p95'])}")
+    energy = s["energy"]
+    if energy["energy_total_wh"]:
+        print(f"  energy            median {fmt(energy['energy_total_wh']['p50'])} Wh, "
+              f"{fmt((energy['wh_per_km'] or {}).get('p50'))} Wh/km")
     if s["sim_per_wall_s"]:
         print(f"  wall {s['wall_time_s']:.1f} s, {s['sim_per_wall_s']:.0f} simulated s per "
               f"wall s on {s['workers']} workers")

@@ -11,8 +11,8 @@ Files in the output directory:
     identical file.
 ``summary.json``
     Outcome counts, success rate (reached / runs) with its Wilson 95 % interval, percentiles
-    of the miss distance (closest approach), surfacing distance and mission time, the
-    sensitivity ranking, simulated and wall time.
+    of the miss distance (closest approach), surfacing distance, mission time and energy (Wh
+    by consumer, total, Wh/km), the sensitivity ranking, simulated, wall and worker CPU time.
 ``figures/``
     miss_distance.png, success_vs_current.png (when the current is sampled), tracks.png,
     sensitivity.png.
@@ -31,7 +31,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from glider_ros.sweep.run import FAILED, METRIC_COLUMNS
+from glider_ros.sweep.run import ENERGY_COLUMNS, FAILED, METRIC_COLUMNS
 
 __all__ = [
     "FIGURES",
@@ -188,6 +188,7 @@ def summarize(rows: Sequence[dict[str, Any]], columns: Sequence[str],
         "closest_approach_m": _stats([r["closest_approach_m"] for r in finished]),
         "surfacing_distance_m": _stats([r["surfacing_distance_m"] for r in finished]),
         "mission_time_s": _stats([r["mission_time_s"] for r in finished]),
+        "energy": {k: _stats([r.get(k) for r in finished]) for k in ENERGY_COLUMNS},
         "sensitivity_closest_approach": sensitivity(rows, columns),
         "errors": sorted({r["error"] for r in rows if r.get("error")})[:20],
         "sim_time_total_s": float(sum(r["sim_time_s"] or 0.0 for r in finished)),

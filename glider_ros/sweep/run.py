@@ -1,7 +1,8 @@
 """One sweep run on a worker: draws → scenario → mission → one results row.
 
 A row (docs/SWEEPS.md "Results") holds the run number, the drawn values, the outcome, the
-metrics of :mod:`glider_ros.model.metrics` flattened to numbers, and the track decimated to
+metrics of :mod:`glider_ros.model.metrics` flattened to numbers, the energy of
+:mod:`glider_ros.model.energy` (``ENERGY_COLUMNS``), and the track decimated to
 ``TRACK_PERIOD_S``. A run that raises is a row with outcome ``failed`` and its error; the sweep
 goes on.
 """
@@ -14,21 +15,25 @@ from typing import Any
 
 import numpy as np
 
+from glider_ros.model.energy import CONSUMERS
 from glider_ros.model.guidance import GuidanceConfig
 from glider_ros.model.simulate import MissionResult, build_mission
 from glider_ros.model.track import positions_ned
 from glider_ros.sweep.spec import Sweep
 
-__all__ = ["FAILED", "METRIC_COLUMNS", "TRACK_PERIOD_S", "mission_outcome", "run_chunk",
-           "run_one"]
+__all__ = ["ENERGY_COLUMNS", "FAILED", "METRIC_COLUMNS", "TRACK_PERIOD_S", "mission_outcome",
+           "run_chunk", "run_one"]
 
 TRACK_PERIOD_S = 10.0  # s between the track points kept per run
 FAILED = "failed"  # the outcome of a run that raised
+#: energy of each run from the energy model (Wh by consumer, total, per km made good)
+ENERGY_COLUMNS = (*(f"energy_{c}_wh" for c in CONSUMERS), "energy_total_wh", "wh_per_km")
 #: metric columns of the results table (float, None when the metric does not apply)
 METRIC_COLUMNS = (
     "closest_approach_m", "closest_approach_time_s", "surfacing_north_m", "surfacing_east_m",
     "surfacing_distance_m", "mission_time_s", "sim_time_s", "max_depth_m",
     "depth_overshoot_m", "turn_time_s", "cylinder_entry_time_s",
+    *ENERGY_COLUMNS,
 )
 
 
@@ -51,6 +56,7 @@ def _metric_values(m: dict[str, Any]) -> dict[str, float | None]:
     sp = m.get("surfacing_point_ned")
     flat = {
         **{k: m.get(k) for k in METRIC_COLUMNS if k in m},
+        **{k: m.get("energy", {}).get(k) for k in ENERGY_COLUMNS},
         "surfacing_north_m": None if sp is None else sp[0],
         "surfacing_east_m": None if sp is None else sp[1],
     }
