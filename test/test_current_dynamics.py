@@ -21,6 +21,7 @@ from glider_ros.model.current import (
     ProfileCurrent,
     TidalCurrent,
     UniformCurrent,
+    build_current,
 )
 from glider_ros.model.description import MODEL_3D, MODEL_PLANAR
 from glider_ros.model.dynamics import (
@@ -220,3 +221,20 @@ def test_a_target_fixed_in_the_water_needs_a_uniform_current() -> None:
     sc = dataclasses.replace(sc, current=dataclasses.replace(sc.current, target_drifts=True))
     with pytest.raises(GliderConfigError, match="not on the navigator's estimate"):
         build_mission(sc)
+
+
+def test_scale_multiplies_an_analytic_source_not_its_tide() -> None:
+    cfg = CurrentConfig(kind="profile", depths=(0.0, 200.0), profile_north=(0.1, -0.3),
+                        profile_east=(0.0, 0.2), scale=0.5, tide_amplitude=(0.3,),
+                        tide_direction_deg=(0.0,), tide_period=(400.0,), tide_phase_deg=(0.0,))
+    scaled = build_current(cfg)
+    source = build_current(dataclasses.replace(cfg, scale=1.0, tide_amplitude=None,
+                                               tide_direction_deg=None, tide_period=None,
+                                               tide_phase_deg=None))
+    assert scaled is not None and source is not None
+    n, e = source.velocity(0.0, 0.0, 0.0, 100.0)  # (-0.1, 0.1) m/s
+    v = scaled.velocity(0.0, 0.0, 0.0, 100.0)  # the tide at t = 0: 0.3 m/s northward
+    assert v == pytest.approx((0.5 * n + 0.3, 0.5 * e), abs=1e-15)
+    assert (n, e) == pytest.approx((-0.1, 0.1), abs=1e-15)
+    with pytest.raises(GliderConfigError, match="implausible"):
+        CurrentConfig(kind="uniform", north=0.5, scale=7.0)

@@ -163,6 +163,24 @@ def test_fast_file_accepted_when_allowed(tmp_path: Path) -> None:
     assert _open(_variant(tmp_path, _fast), allow_fast=True).peak_speed() > 3.0
 
 
+def test_scale_multiplies_the_field_and_its_derivatives(eddy_file: Path) -> None:
+    one, half = _open(eddy_file), build_current(
+        CurrentConfig(kind="gridded", file=str(eddy_file), scale=0.5), DATUM, None)
+    assert half is not None
+    for t, n, e, d in ((0.0, 100.0, 50.0, 10.0), (3600.0, -300.0, 200.0, 80.0)):
+        a, b = one.sample(t, n, e, d), half.sample(t, n, e, d)
+        assert np.allclose(b.v, 0.5 * np.array(a.v), rtol=1e-15, atol=0.0)
+        assert np.allclose(b.grad, 0.5 * np.array(a.grad), rtol=1e-15, atol=0.0)
+        assert np.allclose(b.dv_dt, 0.5 * np.array(a.dv_dt), rtol=1e-15, atol=0.0)
+    assert abs(one.sample(0.0, 100.0, 50.0, 10.0).v[0]) > 1e-3  # the point is in moving water
+    peak = one.peak_speed()
+    with pytest.raises(GliderConfigError, match="implausible"):  # the plausible speed, scaled
+        build_current(CurrentConfig(kind="gridded", file=str(eddy_file),
+                                    scale=1.01 * 3.0 / peak), DATUM, None)
+    with pytest.raises(GliderConfigError, match=r"current\.scale must be >= 0"):
+        CurrentConfig(kind="gridded", file=str(eddy_file), scale=-0.5)
+
+
 def test_missing_file_is_refused(tmp_path: Path) -> None:
     with pytest.raises(GliderConfigError, match="no such file"):
         _open(tmp_path / "nothing.nc")

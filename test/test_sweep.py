@@ -72,6 +72,8 @@ def test_unknown_parameter_path_is_refused_naming_it(tmp_path: Path,
                                                "unbounded"),
     ("  initial.yaw_offset_deg: {uniform: [10.0, -10.0]}\n", r"low <= high"),
     ("  target.position_ned: {uniform: [1.0, 2.0]}\n", r"target\.position_ned: a vector"),
+    ("  sensors.seed: {integers: [9, 2]}\n", r"sensors\.seed\.integers: \[low, high\]"),
+    ("  sensors.seed: {uniform: [1.0, 9.0]}\n", r"sensors\.seed: 1\.0 is outside.*integer"),
 ])
 def test_distribution_outside_the_valid_range_is_refused(tmp_path: Path, extra: str,
                                                          match: str) -> None:
@@ -94,6 +96,42 @@ def test_same_file_and_seed_give_the_same_draws(tmp_path: Path) -> None:
     for (n, e, depth), _ in a.draws():
         r = ((n - 20.0) ** 2 + (e - 20.0) ** 2) ** 0.5
         assert 60.0 <= r <= 120.0 and depth == 0.0
+
+
+def test_scale_on_a_gridded_field_checked_against_the_file(tmp_path: Path) -> None:
+    f = tmp_path / "g.yaml"
+    text = ("sweep: {scenario: gridded_3d, samples: 4, seed: 1}\n"
+            "parameters:\n  current.scale: {uniform: [%s]}\n")
+    f.write_text(text % "0.5, 1.5")
+    sweep = load_sweep(f)
+    scales = [sweep.scenario_for(v).current.scale for v in sweep.draws()]
+    assert all(0.5 <= c <= 1.5 for c in scales) and len(set(scales)) == 4
+    f.write_text(text % "0.5, 500.0")  # the eddy's peak x 500 is implausible water
+    with pytest.raises(GliderConfigError, match=r"current\.scale: 500\.0 is outside the valid "
+                                                r"range: .*implausible"):
+        load_sweep(f)
+
+
+def test_noise_seeds_fly_on_the_scalar_loop_and_say_so(tmp_path: Path) -> None:
+    from glider_ros.sweep.run import run_one
+
+    f = tmp_path / "nav.yaml"  # navigation on the estimate: the compiled twin has none
+    f.write_text("sweep: {scenario: crosscurrent_short_3d, samples: 2, seed: 4, loop: fast}\n"
+                 "parameters:\n"
+                 "  target.position_ned: {box: {north: [150.0, 150.0]}}\n"
+                 "  guidance.d_max: {value: 30.0}\n"
+                 "  sensors.seed: {integers: [1, 1000000]}\n")
+    sweep = load_sweep(f)
+    draws = sweep.draws()
+    seeds = [int(v[2][0]) for v in draws]
+    assert seeds[0] != seeds[1] and [sweep.scenario_for(v).sensors.seed for v in draws] == seeds
+    rows = [run_one(sweep, i, v) for i, v in enumerate(draws)]
+    assert [r["loop"] for r in rows] == ["scalar", "scalar"]
+    assert [r["outcome"] for r in rows] == ["reached", "reached"], [r["error"] for r in rows]
+    assert rows[0]["surfacings_for_fix"] == 0.0  # one dive: no fix before the end
+    # the noise moves the flown track, so the miss; the same seed flies it again exactly
+    assert rows[0]["closest_approach_m"] != rows[1]["closest_approach_m"]
+    assert run_one(sweep, 0, draws[0]) == rows[0]
 
 
 def test_wilson_interval() -> None:

@@ -19,8 +19,10 @@ constituent): A_i cos(2π t / T_i − φ_i) along the direction χ_i (deg clockw
 the flood direction).
 
 A speed above ``MAX_PLAUSIBLE_SPEED`` anywhere is refused unless ``allow_fast`` is set.
-The guidance may fly a *forecast* that differs from the truth the model integrates:
-``forecast_scale`` and ``forecast_rotation_deg`` scale and rotate the whole field.
+``scale`` multiplies the source (not the tide): the same file or profile, stronger or
+weaker (a sweep samples it). The guidance may fly a *forecast* that differs from the truth
+the model integrates: ``forecast_scale`` and ``forecast_rotation_deg`` scale and rotate the
+whole field.
 """
 
 from __future__ import annotations
@@ -89,6 +91,8 @@ class CurrentConfig:
                                "first time", default=0.0)
     allow_fast: bool = param("-", f"accept speeds above {MAX_PLAUSIBLE_SPEED} m/s",
                              default=False)
+    scale: float = param("-", "the truth = the source (uniform, profile or file) scaled by "
+                         "this, before the tide", default=1.0)
     forecast_scale: float = param("-", "guidance forecast = truth scaled by this",
                                   default=1.0)
     forecast_rotation_deg: float = param("deg", "... and rotated by this (clockwise)",
@@ -129,6 +133,8 @@ class CurrentConfig:
                                     "tide (water that moves as one frame)")
         if self.forecast_scale < 0.0:
             raise GliderConfigError("current.forecast_scale must be >= 0")
+        if self.scale < 0.0:
+            raise GliderConfigError("current.scale must be >= 0")
         peak = self.peak_speed_bound()
         if peak is not None and peak > MAX_PLAUSIBLE_SPEED and not self.allow_fast:
             raise GliderConfigError(
@@ -148,7 +154,7 @@ class CurrentConfig:
                        zip(self.profile_north or (), self.profile_east or (), strict=True))
         else:
             return None
-        return base + self.tide_speed_bound()
+        return self.scale * base + self.tide_speed_bound()
 
 
 class Current(ABC):
@@ -249,7 +255,8 @@ class TidalCurrent(Current):
 
 class ForecastCurrent(Current):
     """Another field scaled by ``scale`` and rotated by ``rotation`` (rad, clockwise seen
-    from above, i.e. about NED z): the guidance's forecast of the truth."""
+    from above, i.e. about NED z): the guidance's forecast of the truth, or the truth of a
+    source scaled by ``current.scale``."""
 
     def __init__(self, truth: Current, scale: float, rotation: float) -> None:
         self.truth = truth
@@ -288,6 +295,8 @@ def build_current(cfg: CurrentConfig | None, datum: object | None = None,
         from glider_ros.model.gridded_current import GriddedCurrent
 
         base = GriddedCurrent.open(cfg, datum, config_dir)
+    if cfg.scale != 1.0:
+        base = ForecastCurrent(base, cfg.scale, 0.0)
     if cfg.tide_amplitude:
         assert cfg.tide_direction_deg and cfg.tide_period and cfg.tide_phase_deg
         return TidalCurrent(base, cfg.tide_amplitude, cfg.tide_direction_deg,

@@ -193,7 +193,7 @@ class GriddedCurrent(Current):
                                     f"{sorted(extra)}")
         cur = cls(path, ds, u, v, dims, datum, cfg.time_offset)
         if not cfg.allow_fast:
-            peak = cur.peak_speed()
+            peak = cfg.scale * cur.peak_speed()
             if peak > MAX_PLAUSIBLE_SPEED:
                 raise GliderConfigError(
                     f"current.file {path}: speed up to {peak:.3g} m/s is implausible (> "

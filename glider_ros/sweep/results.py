@@ -23,6 +23,7 @@ from __future__ import annotations
 import json
 import math
 import os
+from collections import Counter
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
@@ -104,7 +105,7 @@ def _schema(columns: Sequence[str]) -> pa.Schema:
     track = pa.list_(pa.float64())
     return pa.schema(
         [("run", pa.int64())] + [(c, pa.float64()) for c in columns]
-        + [("outcome", pa.string()), ("error", pa.string())]
+        + [("outcome", pa.string()), ("error", pa.string()), ("loop", pa.string())]
         + [(c, pa.float64()) for c in METRIC_COLUMNS]
         + [("track_north", track), ("track_east", track), ("track_depth", track)])
 
@@ -183,6 +184,7 @@ def summarize(rows: Sequence[dict[str, Any]], columns: Sequence[str],
         "runs": n,
         "failed": outcomes.get(FAILED, 0),
         "outcomes": dict(sorted(outcomes.items())),
+        "loops": dict(sorted(Counter(r.get("loop") or "none" for r in rows).items())),
         "success_rate": reached / n if n else None,
         "success_rate_ci95": [lo, hi],
         "closest_approach_m": _stats([r["closest_approach_m"] for r in finished]),

@@ -3,8 +3,10 @@
 A row (docs/SWEEPS.md "Results") holds the run number, the drawn values, the outcome, the
 metrics of :mod:`glider_ros.model.metrics` flattened to numbers, the energy of
 :mod:`glider_ros.model.energy` (``ENERGY_COLUMNS``), and the track decimated to
-``TRACK_PERIOD_S``. A run that raises is a row with outcome ``failed`` and its error; the sweep
-goes on.
+``TRACK_PERIOD_S``, and which loop flew it (``loop``): with ``loop: fast`` a run the compiled
+twin does not model (onboard navigation, a battery limit, a CTD, a current that is not
+uniform and steady) is flown by the scalar loop. A run that raises is a row with outcome
+``failed`` and its error; the sweep goes on.
 """
 
 from __future__ import annotations
@@ -21,19 +23,22 @@ from glider_ros.model.simulate import MissionResult, build_mission
 from glider_ros.model.track import positions_ned
 from glider_ros.sweep.spec import Sweep
 
-__all__ = ["ENERGY_COLUMNS", "FAILED", "METRIC_COLUMNS", "TRACK_PERIOD_S", "mission_outcome",
-           "run_chunk", "run_one"]
+__all__ = ["ENERGY_COLUMNS", "FAILED", "METRIC_COLUMNS", "NAVIGATION_COLUMNS", "TRACK_PERIOD_S",
+           "mission_outcome", "run_chunk", "run_one"]
 
 TRACK_PERIOD_S = 10.0  # s between the track points kept per run
 FAILED = "failed"  # the outcome of a run that raised
 #: energy of each run from the energy model (Wh by consumer, total, per km made good)
 ENERGY_COLUMNS = (*(f"energy_{c}_wh" for c in CONSUMERS), "energy_total_wh", "wh_per_km")
+#: onboard navigation (None on the true state): surfacings for a GPS fix, the largest dead
+#: reckoning error found at one (m)
+NAVIGATION_COLUMNS = ("surfacings_for_fix", "dr_error_max_m")
 #: metric columns of the results table (float, None when the metric does not apply)
 METRIC_COLUMNS = (
     "closest_approach_m", "closest_approach_time_s", "surfacing_north_m", "surfacing_east_m",
     "surfacing_distance_m", "mission_time_s", "sim_time_s", "max_depth_m",
     "depth_overshoot_m", "turn_time_s", "cylinder_entry_time_s",
-    *ENERGY_COLUMNS,
+    *ENERGY_COLUMNS, *NAVIGATION_COLUMNS,
 )
 
 
@@ -57,6 +62,8 @@ def _metric_values(m: dict[str, Any]) -> dict[str, float | None]:
     flat = {
         **{k: m.get(k) for k in METRIC_COLUMNS if k in m},
         **{k: m.get("energy", {}).get(k) for k in ENERGY_COLUMNS},
+        "dr_error_max_m": max(m.get("dr_error_at_surfacing_m") or [None],
+                              key=lambda v: -math.inf if v is None else v),
         "surfacing_north_m": None if sp is None else sp[0],
         "surfacing_east_m": None if sp is None else sp[1],
     }
@@ -78,13 +85,19 @@ def run_one(sweep: Sweep, run: int, values: tuple[tuple[float, ...], ...]) -> di
     row: dict[str, Any] = {"run": run}
     for col, v in zip(sweep.columns, (v for vs in values for v in vs), strict=True):
         row[col] = v
+    loop = sweep.loop
     try:
-        mission = build_mission(sweep.scenario_for(values))
-        if sweep.loop == "fast":
-            from glider_ros.model.fast import run_fast  # numba: only where it is used
+        sc = sweep.scenario_for(values)
+        mission = build_mission(sc)
+        res = None
+        if loop == "fast":
+            from glider_ros.model.fast import FastLoopUnsupportedError, run_fast  # numba
 
-            res = run_fast(mission)
-        else:
+            try:
+                res = run_fast(mission)
+            except FastLoopUnsupportedError:  # navigation, battery, CTD, a moving field
+                loop, mission = "scalar", build_mission(sc)
+        if res is None:
             res = mission.run()
         row.update(outcome=mission_outcome(res, mission.guidance_cfg), error=None,
                    **_metric_values(res.metrics))
@@ -93,7 +106,7 @@ def run_one(sweep: Sweep, run: int, values: tuple[tuple[float, ...], ...]) -> di
         row.update(outcome=FAILED, error=f"{type(exc).__name__}: {exc}",
                    **dict.fromkeys(METRIC_COLUMNS))
         n, e, d = [], [], []
-    row.update(track_north=n, track_east=e, track_depth=d)
+    row.update(loop=loop, track_north=n, track_east=e, track_depth=d)
     for k, v in row.items():
         if isinstance(v, float) and not math.isfinite(v):
             row[k] = None

@@ -112,7 +112,7 @@ def _failed_rows(sweep: Sweep, chunk: list[tuple[int, Any]], err: str) -> list[d
     for run, values in chunk:
         row: dict[str, Any] = {"run": run}
         row.update(zip(sweep.columns, (v for vs in values for v in vs), strict=True))
-        row.update(outcome=FAILED, error=err, **dict.fromkeys(METRIC_COLUMNS),
+        row.update(outcome=FAILED, error=err, **dict.fromkeys(METRIC_COLUMNS), loop=None,
                    track_north=[], track_east=[], track_depth=[])
         rows.append(row)
     return rows

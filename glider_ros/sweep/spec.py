@@ -17,12 +17,13 @@ A sweep file::
 
 Distributions of one number: ``uniform: [low, high]``, ``normal: [mean, std]`` (with
 ``within: [low, high]``: truncated there by redrawing), ``choice: [a, b, ...]``,
-``value: a``; ``relative: true`` multiplies the base value by the draw, ``offset: true`` adds
-it. A 3-vector ``*position_ned`` takes ``box: {north: [lo, hi], east: [lo, hi],
-depth: [lo, hi]}`` (an axis left out keeps the base value) or ``ring: {center: [n, e],
-radius: [lo, hi], bearing_deg: [lo, hi]}`` (bearing clockwise from north, default all round,
-uniform in area). ``current`` draws a uniform current: ``speed`` (m/s) and ``direction_deg``
-(towards, clockwise from north).
+``value: a``, ``integers: [low, high]`` (equally likely, both ends included: noise seeds
+such as ``sensors.seed``, written as integers); ``relative: true`` multiplies the base value
+by the draw, ``offset: true`` adds it. A 3-vector ``*position_ned`` takes
+``box: {north: [lo, hi], east: [lo, hi], depth: [lo, hi]}`` (an axis left out keeps the
+base value) or ``ring: {center: [n, e], radius: [lo, hi], bearing_deg: [lo, hi]}``
+(bearing clockwise from north, default all round, uniform in area). ``current`` draws a
+uniform current: ``speed`` (m/s) and ``direction_deg`` (towards, clockwise from north).
 
 Sampling: each parameter draws from its own stream, ``numpy.random.default_rng([seed,
 crc32(path)])``, all its samples at once: the same file and seed give the same runs, and
@@ -67,7 +68,7 @@ from glider_ros.model.simulate import build_mission
 __all__ = ["LOOPS", "Parameter", "Sweep", "load_sweep", "scenario_parameters"]
 
 LOOPS = ("fast", "scalar")
-_SCALAR_KINDS = ("uniform", "normal", "choice", "value")
+_SCALAR_KINDS = ("uniform", "normal", "choice", "value", "integers")
 _VECTOR_KINDS = ("box", "ring")
 _MAX_REDRAWS = 1000  # truncated normal: give up when the window holds almost no mass
 
@@ -218,6 +219,9 @@ class Parameter:
             raise GliderConfigError(f"parameters.{self.path}: give one of "
                                     f"{list(_SCALAR_KINDS + _VECTOR_KINDS)}, got "
                                     f"{sorted(self.spec)}")
+        if "integers" in self.spec and self.spec.get("relative"):
+            raise GliderConfigError(f"parameters.{self.path}: integers take offset, not "
+                                    "relative")
         if (self.spec.get("relative") or self.spec.get("offset")) and not isinstance(
                 base, int | float):
             raise GliderConfigError(f"parameters.{self.path}: relative/offset need a numeric "
@@ -238,7 +242,10 @@ class Parameter:
             return
         section, _, key = self.path.partition(".")
         sec = dict(merged.get(section) or {})
-        sec[key] = list(values) if len(values) > 1 else values[0]
+        if "integers" in self.spec:
+            sec[key] = int(values[0])
+        else:
+            sec[key] = list(values) if len(values) > 1 else values[0]
         merged[section] = sec
 
 
@@ -257,6 +264,13 @@ def _support(spec: Mapping[str, Any], what: str) -> list[float]:
                 isinstance(v, int | float) and not isinstance(v, bool) for v in c):
             raise GliderConfigError(f"parameters.{what}.choice: a non-empty list of numbers")
         return [float(v) for v in c]
+    if "integers" in spec:
+        v = spec["integers"]
+        if (not isinstance(v, list) or len(v) != 2 or not all(
+                isinstance(c, int) and not isinstance(c, bool) for c in v) or v[0] > v[1]):
+            raise GliderConfigError(f"parameters.{what}.integers: [low, high], two integers, "
+                                    f"low <= high, got {v!r}")
+        return [float(v[0]), float(v[1])]
     if "value" in spec:
         v = spec["value"]
         if not isinstance(v, int | float) or isinstance(v, bool):
@@ -299,6 +313,9 @@ def _draw_scalar(spec: Mapping[str, Any], rng: np.random.Generator, n: int,
                                 "of the normal distribution")
     if "choice" in spec:
         return rng.choice(np.array(_support(spec, what)), n)
+    if "integers" in spec:
+        lo, hi = _support(spec, what)
+        return rng.integers(int(lo), int(hi), n, endpoint=True).astype(float)
     return np.full(n, _support(spec, what)[0])
 
 
