@@ -57,6 +57,11 @@ VECTOR3_STAMPED = 'geometry_msgs/msg/Vector3Stamped'
 BATTERY_STATE = 'sensor_msgs/msg/BatteryState'
 CURRENT_ESTIMATE = 'glider_msgs/msg/CurrentEstimate'
 NAV_SAT_FIX = 'sensor_msgs/msg/NavSatFix'
+FEEDBACK = 'glider_msgs/action/FollowWaypoints_FeedbackMessage'
+GOAL_STATUS = 'action_msgs/msg/GoalStatusArray'
+#: action_msgs/GoalStatus STATUS_* -> name
+GOAL_STATUS_NAMES = {0: 'unknown', 1: 'accepted', 2: 'executing', 3: 'canceling',
+                     4: 'succeeded', 5: 'canceled', 6: 'aborted'}
 CTD = 'glider_msgs/msg/Ctd'
 MODE_NAMES = {int(m): m.name for m in GlideMode}
 STATE_COMPLETE = int(MissionState.COMPLETE)
@@ -118,6 +123,17 @@ class MissionSeries:
     #: conductivity S/m, salinity PSU, density kg/m^3 at t_ctd (one sample a stamp)
     t_ctd: Array = field(default_factory=lambda: np.zeros(0))
     ctd: Array = field(default_factory=lambda: np.zeros((0, 5)))
+    #: the follow_waypoints action's feedback (<action>/_action/feedback), if recorded: (K, 8)
+    #: leg, waypoint index, distance (m), bearing (rad), ETA (s), mode, mission state,
+    #: surfacings at t_feedback (the feedback's stamps), and the goal (number, in order of
+    #: first appearance) each came from
+    t_feedback: Array = field(default_factory=lambda: np.zeros(0))
+    feedback: Array = field(default_factory=lambda: np.zeros((0, 8)))
+    feedback_goal: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0,
+                                                                              dtype=np.int64))
+    #: the action's goal status (<action>/_action/status): per goal id (hex) the status
+    #: names in the order they came, from the status arrays recorded
+    goal_status: dict[str, list[str]] = field(default_factory=dict)
 
 
 def target_to_ned(point: Sequence[float], frame_id: str) -> Array:
@@ -226,6 +242,30 @@ def _read_ctd(data: bytes) -> tuple[int, tuple[float, ...]]:
     return stamp, c.float64s(5)
 
 
+def _read_feedback(data: bytes) -> tuple[int, tuple[float, ...], str]:
+    """Stamp (ns), (leg, waypoint index, distance, bearing, ETA, mode, mission state,
+    surfacings) and the goal id (hex) of a FollowWaypoints_FeedbackMessage."""
+    c = reader.CdrReader(data)
+    goal = c.octets(16).hex()  # unique_identifier_msgs/UUID
+    stamp, _ = c.header()
+    leg, index = c.uint32(), c.uint32()
+    c.string()  # waypoint_name
+    distance, bearing, eta = c.float64s(3)
+    mode, state = c.uint8(), c.uint8()
+    return stamp, (leg, index, distance, bearing, eta, mode, state, c.uint32()), goal
+
+
+def _read_goal_status(data: bytes) -> list[tuple[str, int]]:
+    """(goal id hex, status) of each goal of an action_msgs/GoalStatusArray."""
+    c = reader.CdrReader(data)
+    out = []
+    for _ in range(c.uint32()):
+        goal = c.octets(16).hex()
+        c.stamp()
+        out.append((goal, c.uint8()))
+    return out
+
+
 def euler_ned_frd(quat_enu_flu: Array) -> Array:
     """(N, 3) Euler angles ψ, θ, φ (rad, thesis eq. 2.11) of the NED←FRD attitude from
     (N, 4) ENU←FLU quaternions (x, y, z, w); R_ned_frd = P R_enu_flu F with P the ENU→NED
@@ -255,11 +295,14 @@ def load_series(bag: str | os.PathLike[str]) -> MissionSeries:
     battery_topic = min((n for n, rec in topics.items() if rec.type == BATTERY_STATE
                          and n.endswith('/battery')), default=None)
     ctd_topic = min((n for n, rec in topics.items() if rec.type == CTD), default=None)
+    feedback_topic = _topic(topics, FEEDBACK, '/follow_waypoints/_action/feedback')
+    goal_topic = _topic(topics, GOAL_STATUS, '/follow_waypoints/_action/status')
     nav_topics = (_topic(topics, ODOMETRY, '/nav/odom'),
                   _topic(topics, CURRENT_ESTIMATE, '/nav/current'),
                   _topic(topics, NAV_SAT_FIX, '/gps/fix'))
     raw = reader.read_topics(bag, [n for n in (*chosen.values(), current_topic,
-                                               battery_topic, ctd_topic, *nav_topics)
+                                               battery_topic, ctd_topic, *nav_topics,
+                                               feedback_topic, goal_topic)
                                    if n is not None])
     nav_odom, nav_current, fixes = (raw.get(n or '', reader.TopicData()) for n in nav_topics)
     nav_rows = [_read_nav_odometry(d) for d in nav_odom.data]
@@ -279,6 +322,18 @@ def load_series(bag: str | os.PathLike[str]) -> MissionSeries:
     bat = np.asarray([r[1] for r in bat_rows], dtype=float).reshape(-1, 2)
     ctd = raw.get(ctd_topic or '', reader.TopicData())
     ctd_rows = [_read_ctd(d) for d in ctd.data]
+    fb = raw.get(feedback_topic or '', reader.TopicData())
+    fb_rows = [_read_feedback(d) for d in fb.data]
+    goals: dict[str, int] = {}  # goal id -> number, in order of first feedback
+    for _, _, goal in fb_rows:
+        goals.setdefault(goal, len(goals))
+    goal_status: dict[str, list[str]] = {}
+    for d in raw.get(goal_topic or '', reader.TopicData()).data:
+        for goal, code in _read_goal_status(d):
+            names = goal_status.setdefault(goal, [])
+            name = GOAL_STATUS_NAMES.get(code, str(code))
+            if not names or names[-1] != name:
+                names.append(name)
     # times: header stamps (sim time), or receive times if the odometry is not stamped
     stamped = any(stamp for stamp, _ in odom_rows)
 
@@ -341,7 +396,11 @@ def load_series(bag: str | os.PathLike[str]) -> MissionSeries:
         t_fix=np.unique(rel(times(fix_rows, fixes))),
         t_battery=rel(times(bat_rows, battery)), battery_fraction=bat[:, 0],
         battery_power=bat[:, 1], t_ctd=rel(times(ctd_rows, ctd))[ctd_first],
-        ctd=np.asarray([r[1] for r in ctd_rows], dtype=float).reshape(-1, 5)[ctd_first])
+        ctd=np.asarray([r[1] for r in ctd_rows], dtype=float).reshape(-1, 5)[ctd_first],
+        t_feedback=rel(times(fb_rows, fb)),
+        feedback=np.asarray([r[1] for r in fb_rows], dtype=float).reshape(-1, 8),
+        feedback_goal=np.asarray([goals[r[2]] for r in fb_rows], dtype=np.int64),
+        goal_status=goal_status)
 
 
 def is_planar(s: MissionSeries) -> bool:
@@ -417,6 +476,8 @@ def mission_metrics(s: MissionSeries, surface_depth: float | None = None,
         track = series_track(s)
         legs = legs_from_text(s.custom_data['waypoints'], len(leg_rows(track)))
         m['waypoints'] = waypoint_metrics(track, legs)
+        if len(s.t_feedback):
+            m['action'] = action_metrics(s, m['waypoints'])
     energy = bag_energy(s, surface_depth, bounds or depth_bounds(s))
     if energy is not None:
         m['energy'] = energy
@@ -428,6 +489,28 @@ def mission_metrics(s: MissionSeries, surface_depth: float | None = None,
                                  m.get('closest_approach_time_s')))
     m.update(navigation_metrics(s))
     return m
+
+
+def action_metrics(s: MissionSeries, rows: list[dict[str, Any]]) -> dict[str, Any]:
+    """From the recorded feedback and goal status of the follow_waypoints action: the
+    feedback's count and median period (s, sim time), the goals' status sequences, and per
+    leg of ``rows`` (the waypoint metrics, given ``feedback_eta_s`` and
+    ``feedback_time_to_reach_s`` here) the ETA the first feedback of the leg announced and
+    the time it then took to reach the waypoint (None if not reached); the feedback of the
+    last goal only (an earlier one was preempted)."""
+    last = s.feedback_goal == s.feedback_goal.max()
+    t, fb = s.t_feedback[last], s.feedback[last]
+    for r in rows:
+        at = np.flatnonzero(fb[:, 0] == r['leg'])
+        r['feedback_eta_s'] = float(fb[at[0], 4]) if len(at) else None
+        reached = r['reached_time_s']
+        r['feedback_time_to_reach_s'] = (None if not len(at) or reached is None
+                                         else float(reached - t[at[0]]))
+    period = np.diff(s.t_feedback)
+    return {'feedback_messages': len(s.t_feedback),
+            'feedback_period_s': float(np.median(period)) if len(period) else None,
+            'goals': len(np.unique(s.feedback_goal)),
+            'goal_status': list(s.goal_status.values())}
 
 
 def navigation_metrics(s: MissionSeries) -> dict[str, Any]:

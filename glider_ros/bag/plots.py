@@ -526,9 +526,17 @@ def energy_figure(s: MissionSeries, metrics: dict[str, Any], evts: Sequence[Even
 def waypoints_figure(s: MissionSeries, metrics: dict[str, Any]) -> Figure:
     """A waypoint mission from above, to scale: the track, each waypoint with its arrival
     circle and name, the closest approach of each leg; beside it the per-waypoint figures
-    (``metrics['waypoints']``, glider_ros.model.waypoint_metrics)."""
+    (``metrics['waypoints']``, glider_ros.model.waypoint_metrics) and, with the action's
+    feedback recorded, the distance to the active waypoint and the ETA it announced over
+    time."""
     rows = metrics['waypoints']
-    fig, (ax, tab) = plt.subplots(1, 2, figsize=(13, 6.5), width_ratios=(1.5, 1))
+    fig = plt.figure(figsize=(13, 6.5))
+    grid = fig.add_gridspec(2, 2, width_ratios=(1.5, 1))
+    feedback = len(s.t_feedback) > 0
+    ax = fig.add_subplot(grid[:, 0])
+    tab = fig.add_subplot(grid[0, 1] if feedback else grid[:, 1])
+    if feedback:
+        _feedback_panel(fig.add_subplot(grid[1, 1]), s)
     ax.plot(s.pos_ned[:, 1], s.pos_ned[:, 0], lw=1.0, color='tab:blue', label='track')
     ax.plot(s.pos_ned[0, 1], s.pos_ned[0, 0], 'o', color='tab:green', label='start')
     drawn: set[tuple[float, float]] = set()
@@ -566,6 +574,23 @@ def waypoints_figure(s: MissionSeries, metrics: dict[str, Any]) -> Figure:
     table.scale(1.0, 1.4)
     _mark_incomplete(fig, s)
     return fig
+
+
+def _feedback_panel(ax: Axes, s: MissionSeries) -> None:
+    """Distance to the active waypoint (m) and the announced ETA (s, right axis) of the
+    follow_waypoints feedback over time, legs shaded in turn."""
+    scale, unit = _time_unit(s)
+    t, fb = s.t_feedback / scale, s.feedback
+    ax.plot(t, fb[:, 2], lw=1.0, color='tab:blue', label='distance to waypoint')
+    ax.set(xlabel=f'time ({unit})', ylabel='distance (m)', title='action feedback')
+    ax.grid(True, alpha=0.3)
+    eta = ax.twinx()
+    eta.plot(t, fb[:, 4] / scale, lw=1.0, ls='--', color='tab:orange', label='ETA')
+    eta.set_ylabel(f'ETA ({unit})')
+    for start, length, leg in _runs(t, fb[:, 0].astype(int), float(t[-1])):
+        if leg % 2:
+            ax.axvspan(start, start + length, color='0.9', zorder=0)
+    ax.legend(handles=[*ax.get_lines(), *eta.get_lines()], fontsize=8, loc='upper right')
 
 
 def _end_below(s: MissionSeries) -> float:

@@ -9,8 +9,9 @@ from __future__ import annotations
 
 import itertools
 import os
+import re
 import struct
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any
@@ -19,7 +20,7 @@ import yaml
 from mcap.data_stream import ReadDataStream
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
-from mcap.records import Chunk
+from mcap.records import Chunk, Schema
 from mcap.stream_reader import get_chunk_data_stream
 from mcap.summary import Summary
 from mcap_ros2.decoder import DecoderFactory
@@ -164,13 +165,32 @@ def iter_messages(bag_dir: str | os.PathLike[str],
                                  message.log_time, message.publish_time, message.data)
 
 
+#: an action's own message types (``Name_Part``) in a schema's name and text
+_ACTION_TYPE = re.compile(r'\b([A-Z][A-Za-z0-9]*)_(Goal|Result|Feedback|FeedbackMessage)\b')
+
+
+class RosDecoderFactory(DecoderFactory):
+    """mcap_ros2's decoders; for the types of an action (``pkg/action/Name_Part``), whose
+    ``_`` mcap_ros2's vendored rosidl parser refuses in a message name, the same schema with
+    ``Name`` and ``Part`` joined (the fields, and so the decoding, are the same)."""
+
+    def decoder_for(self, message_encoding: str, schema: Schema | None
+                    ) -> Callable[[bytes], Any] | None:
+        if schema is not None and '/action/' in schema.name:
+            schema = Schema(id=schema.id, name=_ACTION_TYPE.sub(r'\1\2', schema.name),
+                            encoding=schema.encoding,
+                            data=_ACTION_TYPE.sub(r'\1\2', schema.data.decode()).encode())
+        return super().decoder_for(message_encoding, schema)
+
+
 def iter_decoded(bag_dir: str | os.PathLike[str], topic_names: Iterable[str] | None = None
                  ) -> Iterator[tuple[BagMessage, Any]]:
-    """Like :func:`iter_messages` with each message decoded (mcap_ros2, from the schema)."""
+    """Like :func:`iter_messages` with each message decoded (mcap_ros2, from the schema:
+    :class:`RosDecoderFactory`)."""
     wanted = None if topic_names is None else list(topic_names)
     for path in mcap_paths(bag_dir):
         with open(path, 'rb') as stream:
-            reader = make_reader(stream, decoder_factories=[DecoderFactory()])
+            reader = make_reader(stream, decoder_factories=[RosDecoderFactory()])
             for schema, channel, message, decoded in reader.iter_decoded_messages(
                     topics=wanted):
                 yield (BagMessage(channel.topic, schema.name if schema else '',
@@ -312,6 +332,12 @@ class CdrReader:
         start = self.pos + 4
         self.pos = start + n
         return self.data[start:start + max(n - 1, 0)].decode()
+
+    def octets(self, n: int) -> bytes:
+        """``n`` bytes (a fixed array of ``uint8``, a UUID: no alignment, no length)."""
+        value = self.data[self.pos:self.pos + n]
+        self.pos += n
+        return value
 
     def uint32(self) -> int:
         """A ``uint32``."""

@@ -40,7 +40,7 @@ from rclpy.service import Service
 from rclpy.signals import SignalHandlerOptions
 from rclpy.subscription import Subscription
 
-from glider_ros.bag.msgdefs import MessageDefinitionError
+from glider_ros.bag.msgdefs import MessageDefinitionError, action_part
 from glider_ros.bag.qos import qos_to_dict, subscription_qos
 from glider_ros.bag.writer import COMPRESSION, DEFAULT_MAX_BAG_SIZE, BagWriter
 from glider_ros.cli.output import OneLineParser
@@ -59,9 +59,17 @@ _TAKE_BURST = 2000  # messages taken from one subscription before the others get
 
 
 def import_message_type(type_name: str) -> type:
-    """The Python class of ``pkg/msg/Type``."""
+    """The Python class of ``pkg/msg/Type``, or of an action's message
+    ``pkg/action/Name_Part`` (``Name_FeedbackMessage``: its ``Impl.FeedbackMessage``)."""
     pkg, kind, name = type_name.split('/')
-    return getattr(importlib.import_module(f'{pkg}.{kind}'), name)
+    module = importlib.import_module(f'{pkg}.{kind}')
+    found = action_part(type_name)
+    if found is None:
+        return getattr(module, name)
+    action = getattr(module, found[1])
+    if found[2] == 'FeedbackMessage':
+        return action.Impl.FeedbackMessage
+    return getattr(action, found[2])
 
 
 @dataclass
