@@ -33,6 +33,7 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
+from glider_ros.model.description import MODEL_3D as X3
 from glider_ros.model.dynamics import (
     mass_accel_gain3d,
     mass_accel_gain_planar,
@@ -325,10 +326,10 @@ class Controller:
 
     def _command3d(self, x: Sequence[float], sp: Setpoint) -> Command:
         cfg = self.cfg
-        q0, q1, q2, q3 = x[3], x[4], x[5], x[6]
+        q0, q1, q2, q3 = x[X3.quaternion]
         psi = math.atan2(2.0 * (q0 * q3 + q1 * q2), 1.0 - 2.0 * (q2 * q2 + q3 * q3))
         r1d, r2d, r3d, m_bd = self._targets(sp, psi)
-        w1, w2, w3, v1, v2, v3, r1, r2, r3, p1, p2, p3, m_b = x[7:20]
+        w1, w2, w3, v1, v2, v3, r1, r2, r3, p1, p2, p3, m_b = x[X3.rates.start:]
         mbar = self.veh.m_bar
         d1 = p1 / mbar - v1 - (w2 * r3 - w3 * r2)  # eq. 2.7
         d2 = p2 / mbar - v2 - (w3 * r1 - w1 * r3)
@@ -401,9 +402,9 @@ def _reduced_to_state3d(z: Sequence[float], psi: float) -> tuple[float, ...]:
 
 
 def _state3d_to_reduced(x: Sequence[float], with_psi: bool) -> list[float]:
-    psi, theta, phi = euler_from_quat(x[3:7])
+    psi, theta, phi = euler_from_quat(x[X3.quaternion])
     head = [phi, theta, psi] if with_psi else [phi, theta]
-    return [*head, *x[7:20]]
+    return [*head, *x[X3.rates.start:]]
 
 
 def closed_loop_eigenvalues(
@@ -447,9 +448,9 @@ def closed_loop_eigenvalues(
             c = ctrl.command(x, sp)
             d = rhs3d(0.0, x, c.u, c.u4, veh)
             phi, theta = z[0], z[1]
-            rates = euler_rates(phi, theta, x[7:10])
+            rates = euler_rates(phi, theta, x[X3.rates])
             head = [rates[0], rates[1], rates[2]] if with_psi else [rates[0], rates[1]]
-            return [*head, *d[7:20]]
+            return [*head, *d[X3.rates.start:]]
 
         def disc(z: Sequence[float]) -> list[float]:
             x = _reduced_to_state3d(z, psi0)

@@ -22,6 +22,7 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import BatteryState, FluidPressure, Imu, NavSatFix, NavSatStatus
 
 from glider_ros.model.ctd import CTDSample
+from glider_ros.model.description import MODEL_3D as X3
 from glider_ros.model.dynamics import (
     momentum_from_rate,
     planar_from_state3d,
@@ -122,19 +123,22 @@ def odometry_from_state(x3: Sequence[float], stamp: Time, frame_id: str,
 
     Covariances stay zero (the simulator knows its state exactly).  Pass ``msg`` to reuse one.
     """
-    _finite(x3[:13], 'state')
+    _finite(x3[:X3.velocity.stop], 'state')
     out = Odometry() if msg is None else msg
     out.header.stamp = stamp
     out.header.frame_id = frame_id
     out.child_frame_id = child_frame_id
     pos = out.pose.pose.position
-    pos.x, pos.y, pos.z = x3[1], x3[0], -x3[2]
+    north, east, down = x3[X3.position]
+    pos.x, pos.y, pos.z = east, north, -down
     ori = out.pose.pose.orientation
-    ori.x, ori.y, ori.z, ori.w = quat_ned_frd_to_enu_flu(x3[3:7])
+    ori.x, ori.y, ori.z, ori.w = quat_ned_frd_to_enu_flu(x3[X3.quaternion])
     ang = out.twist.twist.angular
-    ang.x, ang.y, ang.z = x3[7], -x3[8], -x3[9]
+    w1, w2, w3 = x3[X3.rates]
+    ang.x, ang.y, ang.z = w1, -w2, -w3
     lin = out.twist.twist.linear
-    lin.x, lin.y, lin.z = x3[10], -x3[11], -x3[12]
+    v1, v2, v3 = x3[X3.velocity]
+    lin.x, lin.y, lin.z = v1, -v2, -v3
     return out
 
 
@@ -157,16 +161,16 @@ def internal_state_from_state(x3: Sequence[float], veh: Vehicle, m_b_dot: float,
     r_P_dot from P_P (thesis eq. 2.7), m_0 = m_h + m_w + m-bar + m_b - m (thesis eq. 2.2);
     ``m_b_dot`` is the applied ballast rate (kg/s).
     """
-    _finite(x3[7:20], 'internal state')
+    _finite(x3[X3.rates.start:], 'internal state')
     out = InternalState() if msg is None else msg
     out.header.stamp = stamp
     out.header.frame_id = BODY_FRD_FRAME
-    out.r_p.x, out.r_p.y, out.r_p.z = x3[13], x3[14], x3[15]
+    out.r_p.x, out.r_p.y, out.r_p.z = x3[X3.r_p]
     rd = out.r_p_dot
     rd.x, rd.y, rd.z = r_p_dot3d(x3, veh)
-    out.m_b = x3[19]
+    out.m_b = x3[X3.m_b]
     out.m_b_dot = float(m_b_dot)
-    out.m_0 = veh.excess_mass(x3[19])
+    out.m_0 = veh.excess_mass(x3[X3.m_b])
     return out
 
 
@@ -179,7 +183,8 @@ def state_from_messages(odom: Odometry, internal: InternalState, veh: Vehicle) -
     x3 = pose_twist_from_odometry(odom)
     r, rd = internal.r_p, internal.r_p_dot
     r_p = (r.x, r.y, r.z)
-    tail = [*r_p, *momentum_from_rate(x3[10:13], x3[7:10], r_p, (rd.x, rd.y, rd.z), veh.m_bar),
+    tail = [*r_p, *momentum_from_rate(x3[X3.velocity], x3[X3.rates], r_p, (rd.x, rd.y, rd.z),
+                                      veh.m_bar),
             internal.m_b]
     _finite(tail, 'internal state')
     x3.extend(tail)
