@@ -104,3 +104,35 @@ def test_composed_command_gives_the_mission_overrides_to_every_node(tmp_path: Pa
     assert node_command('guidance', sc, '/glider', True, 0.0, extra)[-len(tail):] == tail
     own = yaml.safe_load((tmp_path / 'own.yaml').read_text())
     assert own == {'/**/simulator': {'ros__parameters': {'real_time_factor': 0.0}}}
+
+
+@pytest.mark.parametrize('scenario', ['survey_3d', 'aligned_3d'])
+def test_scenario_parameters_declare_as_the_files_load(scenario: str,
+                                                       ros_env: dict[str, str]) -> None:
+    """Every section a node declares gives the scenario the files give headless: an empty
+    default list (ctd.depths, the profile the gridded file can replace) is declared as the
+    field's type, not as a byte array that refuses the file's doubles."""
+    import rclpy
+    from rclpy.context import Context
+    from rclpy.node import Node
+
+    from glider_ros.model.params import merge_parameter_files
+    from glider_ros.model.scenario import load_scenario
+    from glider_ros.ros.node_params import declare_scenario
+
+    sc = load_scenario(scenario)
+    merged = merge_parameter_files(*sc.files)
+    overrides = [rclpy.parameter.Parameter(f'{section}.{key}', value=value)
+                 for section, keys in merged.items() for key, value in keys.items()]
+    context = Context()
+    rclpy.init(context=context, domain_id=int(ros_env['ROS_DOMAIN_ID']))
+    try:
+        node = Node('params_probe', context=context, parameter_overrides=overrides,
+                    automatically_declare_parameters_from_overrides=False)
+        try:
+            declared = declare_scenario(node)
+        finally:
+            node.destroy_node()
+    finally:
+        rclpy.shutdown(context=context)
+    assert declared.ctd == sc.ctd and declared.energy == sc.energy

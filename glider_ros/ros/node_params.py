@@ -182,7 +182,7 @@ def declare_scenario(node: Node) -> Scenario:
             desc = _descriptor(name, ptype, text, True, low)
             has_default = fld.default is not dataclasses.MISSING
             default = None
-            if has_default and fld.default is not None:
+            if has_default and fld.default not in (None, ()):  # () would declare a byte array
                 default = list(fld.default) if isinstance(fld.default, tuple) else fld.default
             if name not in overrides and (optional or not has_default):
                 if not optional:
