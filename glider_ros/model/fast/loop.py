@@ -182,11 +182,11 @@ def run_fast(mission: Mission) -> MissionResult:
     g.events.extend(new_events)
     loop.x, loop.k = tuple(x.tolist()), rows
     g.mission_state, g.mode = MissionState(int(gst[kn.S_STATE])), GlideMode(int(gst[kn.S_MODE]))
-    cmd = rec_cmd[:rows]
+    cmd = rec_cmd[:rows]  # views of this run's own records (no copy of megabytes)
     res = MissionResult(
-        name=mission.name, model=loop.model, t=rec_t[:rows].copy(), x=rec_x[:rows].copy(),
-        u=cmd[:, 0:3].copy(), u4=cmd[:, 3].copy(), r_p_d=cmd[:, 4:7].copy(),
-        omega=cmd[:, 7:10].copy(), mode=rec_mode[:rows].copy(), psi_d=rec_psi[:rows].copy(),
+        name=mission.name, model=loop.model, t=rec_t[:rows], x=rec_x[:rows],
+        u=cmd[:, 0:3], u4=cmd[:, 3], r_p_d=cmd[:, 4:7],
+        omega=cmd[:, 7:10], mode=rec_mode[:rows], psi_d=rec_psi[:rows],
         events=list(g.events), target_ned=mission.target_ned, complete=bool(complete),
     )
     reached = [e for e in new_events if e.kind == "unreachable_against_current"]
