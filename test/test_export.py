@@ -12,6 +12,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import netCDF4
 import numpy as np
 import pytest
 import xarray as xr
@@ -25,6 +26,7 @@ from glider_ros.model.simulate import build_mission
 
 EXPORT = [sys.executable, '-m', 'glider_ros.cli.export']
 MISSION = [sys.executable, '-m', 'glider_ros.cli.mission']
+NCEI_CHECK = ('File has NCEI approved project, institution, platform_type, and instrument')
 
 
 def export(bag: Path, fmt: str, out: Path, *extra: str) -> subprocess.CompletedProcess[str]:
@@ -47,8 +49,15 @@ def _check_dac(files: list[Path], tag: str) -> None:
     ids, starts = [], []
     for k, path in enumerate(files):
         r = check(path, 'gliderdac', f'{tag}_dac_{k + 1}')
-        assert r['passed'] and not r['failures'], (path.name, r['failures'])
-        assert r['errors'] == ['check_ncei_tables']  # the NCEI tables: network only
+        assert r['passed'] and not r['failures'] and not r['errors'], (path.name, r)
+        # the NCEI tables (the shipped copies) hold no simulated project, glider, CTD or
+        # institution: the low-priority check says so, naming each
+        low = dict((n, msgs) for n, _, msgs in r['low_failures'])
+        ncei = low.pop(NCEI_CHECK)
+        assert [m.split(' value ')[0].split(" '")[0] for m in ncei] == [
+            'Global attribute project', 'Attribute id', 'Attribute make_model',
+            'Global attribute institution']
+        assert set(low) == {'IOOS Regional Association Attribute'}
         ds = xr.open_dataset(path)
         ids.append(int(ds['profile_id']))
         starts.append(ds['time'].values[0])
@@ -61,10 +70,29 @@ def _check_dac(files: list[Path], tag: str) -> None:
     assert starts == sorted(starts)
 
 
+def test_sea_name_is_checked_against_the_ncei_table(survey: Path, tmp_path: Path) -> None:
+    """The sea names are NCEI's (the plugin's shipped table): a name not in it fails the
+    required global attributes check."""
+    assert export(survey, 'dac', tmp_path / 'dac').returncode == 0
+    path = sorted((tmp_path / 'dac').glob('*.nc'))[0]
+    with netCDF4.Dataset(path, 'a') as nc:
+        nc.sea_name = 'Sea of Simulation'
+    r = check(path, 'gliderdac', 'bad_sea_name_dac')
+    assert not r['passed'] and [n for n, _, _ in r['failures']] == ['Required Global '
+                                                                    'Attributes']
+    assert any('Sea of Simulation' in m for m in r['failures'][0][2])
+
+
 def _check_og1(path: Path, tag: str, n_profiles: int) -> None:
     r = check(path, 'og', f'{tag}_og1')
     assert r['passed'] and not r['failures'] and not r['errors'], r['failures']
     ds = xr.open_dataset(path)
+    # what the skipped NERC check asks of each measurement's vocabulary before it looks the
+    # URI up online: present, http (not https), ending with '/'
+    for name, var in ds.variables.items():  # coordinates too (TIME, LATITUDE, ...)
+        if var.dims == ('N_MEASUREMENTS',) and not str(name).endswith('_QC'):
+            uri = var.attrs.get('vocabulary', 'none')
+            assert uri.startswith('http://vocab.nerc.ac.uk/') and uri.endswith('/'), name
     assert 'SIMULATED' in ds.attrs['comment']
     number = ds['PROFILE_NUMBER'].values
     inside = number[number > 0]

@@ -33,8 +33,9 @@ _CTD = (
     ("PSAL", 3, "sea_water_practical_salinity", "1", "practical salinity", "PSALST01"),
     ("DENSITY", 4, "sea_water_density", "kg m-3", "in-situ density", "SIGTEQ01"),
 )
-_P01 = "https://vocab.nerc.ac.uk/collection/P01/current/"
-_OG1 = "https://vocab.nerc.ac.uk/collection/OG1/current/"
+#: variable vocabularies: NVS concept ids are http URIs (the OG1 checker refuses https)
+_P01 = "http://vocab.nerc.ac.uk/collection/P01/current/"
+_OG1 = "http://vocab.nerc.ac.uk/collection/OG1/current/"
 
 
 def _og_date(t: float) -> str:
@@ -138,7 +139,7 @@ def write_og1(data: MissionData, out_dir: Path) -> list[Path]:
         pn[:] = profile
         ph = _var(nc, "PHASE", "i1", dims, np.int8(-127), long_name="behavior of the glider "
                   "at sea", flag_values=np.array([0, 1, 2], dtype=np.int8),
-                  flag_meanings="surface descent ascent")
+                  flag_meanings="surface descent ascent", vocabulary=_OG1 + "PHASE/")
         ph[:] = phase
         traj = nc.createVariable("TRAJECTORY", str, ())
         traj.setncatts({"cf_role": "trajectory_id", "long_name": "trajectory name"})
