@@ -42,37 +42,58 @@ UP_S = 90.0
 STATUS_SUCCEEDED, STATUS_CANCELED, STATUS_ABORTED = 4, 5, 6  # action_msgs/GoalStatus
 
 
-def test_square_mission_graph_equals_headless(ros_env: dict[str, str],
-                                              tmp_path: Path) -> None:
-    plan = load_mission(SQUARE)
-    headless = build_mission(apply_mission(load_scenario(plan.base), plan), plan=plan).run()
-    out = subprocess.run([*MISSION, '--mission', str(SQUARE), '--json', '--no-record',
-                          '--logs', str(tmp_path), '--wall-limit', '1500'],
-                         env=ros_env, capture_output=True, text=True, timeout=1600)
+#: a short two-waypoint mission on the navigator's estimate in a 0.1 m/s cross current,
+#: surfacing at each waypoint (the full 1 km squares: README "Waypoint missions", measured)
+SHORT = """mission:
+  name: two_fixes
+  scenario: crosscurrent_short_3d
+  arrival_radius: 30.0
+  dive_band: {d_min: 2.0, d_max: 20.0}
+  surfacing: {rule: each_waypoint}
+  limits: {mission_time: 3000.0}
+  waypoints:
+    - {north: 120.0, east: 0.0, name: A}
+    - {north: 120.0, east: 80.0, name: B}
+"""
+
+
+def test_waypoint_mission_surfacing_at_each_graph_equals_headless(
+        ros_env: dict[str, str], tmp_path: Path) -> None:
+    path = tmp_path / 'two_fixes.yaml'
+    path.write_text(SHORT)
+    plan = load_mission(path)
+    ref = build_mission(apply_mission(load_scenario(plan.base), plan), plan=plan)
+    headless = ref.run()
+    kinds = [e.kind for e in headless.events]
+    assert 'waypoint_retry' in kinds and kinds.count('waypoint_reached') == 2
+    out = subprocess.run([*MISSION, '--mission', str(path), '--json', '--no-record',
+                          '--logs', str(tmp_path), '--wall-limit', '600'],
+                         env=ros_env, capture_output=True, text=True, timeout=700)
     assert out.returncode == 0, out.stderr + ''.join(
         p.read_text() for p in tmp_path.glob('*.log'))
     doc = json.loads(out.stdout)
     assert doc['stopped_by'] == 'complete' and doc['outcome'] == 'reached'
+    assert set(doc['exit_codes']) == {'simulator', 'controller', 'guidance', 'navigator'}
     assert doc['samples'] == doc['samples_expected']
     assert doc['action_result']['outcome'] == 'reached'
     # feedback every guidance period of the mission (1 s), through the action
     assert abs(doc['feedback_messages'] - headless.metrics['sim_time_s']) <= 2
     graph_rows, ref_rows = doc['metrics']['waypoints'], headless.metrics['waypoints']
-    assert len(graph_rows) == len(ref_rows) == 4
+    assert len(graph_rows) == len(ref_rows) == 2
     for g, h in zip(graph_rows, ref_rows, strict=True):
         assert g['within_radius'] and g['name'] == h['name']
         assert abs(g['closest_approach_m'] - h['closest_approach_m']) < TOL_M, (g, h)
         np.testing.assert_allclose(g['closest_approach_point_ned'],
                                    h['closest_approach_point_ned'], atol=TOL_M)
         assert abs(g['reached_time_s'] - h['reached_time_s']) < 1e-6
+        assert g['surfacings'] == h['surfacings'] >= 1  # surfaced at each, the same times
+        np.testing.assert_allclose(g['surfacing_distances_m'], h['surfacing_distances_m'],
+                                   atol=TOL_M)
     gm, hm = doc['metrics'], headless.metrics
     np.testing.assert_allclose(gm['surfacing_point_ned'], hm['surfacing_point_ned'], atol=TOL_M)
-    # the action's closest approach per leg is the guidance's, sampled in transit: at most the
-    # refined one plus a guidance period of travel; the last leg's is its cylinder entry
-    sampled = doc['action_result']['closest_approach_m']
-    for d, h in zip(sampled[:-1], ref_rows[:-1], strict=True):
-        assert h['closest_approach_m'] - 1e-6 <= d <= h['closest_approach_m'] + 0.5
-    assert abs(sampled[-1] - hm['miss_distance_m']) < 1e-6
+    # the action's closest approach per leg is the guidance's, sampled on its estimate
+    np.testing.assert_allclose(doc['action_result']['closest_approach_m'],
+                               ref.loop.guidance.closest, atol=TOL_M)
 
 
 # ----------------------------------------------------------------------- the action

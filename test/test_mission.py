@@ -118,14 +118,18 @@ def test_operating_area_too_close_and_datum(tmp_path: Path) -> None:
     assert sc.target.position_ned == (n, e, 0.0)
 
 
-def test_planar_and_surfacing_rules_refused_at_flight(tmp_path: Path) -> None:
+def test_planar_refused_and_surfacing_rules_flown_by_the_navigation(tmp_path: Path) -> None:
     plan = load_mission(_write(tmp_path, MINIMAL))
     with pytest.raises(GliderConfigError, match='need a 3d scenario'):
         apply_mission(load_scenario('target_700_100_2d'), plan)
+    assert not apply_mission(load_scenario('aligned_3d'), plan).navigation.onboard
     every = load_mission(_write(tmp_path, MINIMAL + '  surfacing: {rule: every, every_s: '
                                                     '3600}\n'))
-    with pytest.raises(GliderConfigError, match=r'surfacing\.rule every: not flown yet'):
-        apply_mission(load_scenario('aligned_3d'), every)
+    nav = apply_mission(load_scenario('aligned_3d'), every).navigation
+    assert nav.surface_every == 3600.0 and nav.onboard and nav.source == 'truth'
+    each = load_mission(_write(tmp_path, MINIMAL + '  surfacing: {rule: each_waypoint}\n'))
+    nav = apply_mission(load_scenario('crosscurrent_3d'), each).navigation
+    assert nav.policy.at_waypoints and nav.surface_every == 3600.0  # the base's stays
 
 
 # ------------------------------------------------------------------- Slocum goto list

@@ -87,52 +87,53 @@ def test_headless_refuses_the_same_files(body: str, expected: str, tmp_path: Pat
     assert len(err) == 1 and f': {expected}' in err[0], err
 
 
-def test_composed_command_gives_the_mission_overrides_to_every_node(tmp_path: Path) -> None:
-    """glider-mission --mission --composed: the mission's ``-p`` overrides come after the
-    parameter files (later wins) and reach every node of the process, as they reach each
-    process of node_command."""
-    from glider_ros.model.scenario import load_scenario
-    from glider_ros.ros.graph import composed_command, node_command
-
-    sc = load_scenario('aligned_3d')
-    extra = ['scenario.time_limit:=100.0', 'guidance.d_max:=40.0']
-    argv = composed_command(['simulator', 'controller', 'guidance'], sc, '/glider', True, 0.0,
-                            tmp_path / 'own.yaml', extra)
-    tail = [a for p in extra for a in ('-p', p)]
-    assert argv[-len(tail):] == tail
-    assert argv.index('--params-file') < len(argv) - len(tail)
-    assert node_command('guidance', sc, '/glider', True, 0.0, extra)[-len(tail):] == tail
-    own = yaml.safe_load((tmp_path / 'own.yaml').read_text())
-    assert own == {'/**/simulator': {'ros__parameters': {'real_time_factor': 0.0}}}
-
-
-@pytest.mark.parametrize('scenario', ['survey_3d', 'aligned_3d'])
-def test_scenario_parameters_declare_as_the_files_load(scenario: str,
-                                                       ros_env: dict[str, str]) -> None:
-    """Every section a node declares gives the scenario the files give headless: an empty
-    default list (ctd.depths, the profile the gridded file can replace) is declared as the
-    field's type, not as a byte array that refuses the file's doubles."""
+def test_mission_parameters_reach_every_node_over_the_scenario_file(
+        ros_env: dict[str, str], tmp_path: Path) -> None:
+    """glider-mission --mission: the mission's parameters (dive band, time limit, surfacing)
+    go in a parameter file after the scenario's, for node_command and composed_command
+    alike, and the node declares them over the scenario file's values (a ``-p`` does not:
+    the scenario file's d_max stays)."""
     import rclpy
     from rclpy.context import Context
-    from rclpy.node import Node
 
-    from glider_ros.model.params import merge_parameter_files
+    from glider_ros.cli.mission import mission_params
+    from glider_ros.model.mission import apply_mission, mission_from_mapping
     from glider_ros.model.scenario import load_scenario
+    from glider_ros.ros.graph import composed_command, node_command
     from glider_ros.ros.node_params import declare_scenario
 
-    sc = load_scenario(scenario)
-    merged = merge_parameter_files(*sc.files)
-    overrides = [rclpy.parameter.Parameter(f'{section}.{key}', value=value)
-                 for section, keys in merged.items() for key, value in keys.items()]
-    context = Context()
-    rclpy.init(context=context, domain_id=int(ros_env['ROS_DOMAIN_ID']))
-    try:
-        node = Node('params_probe', context=context, parameter_overrides=overrides,
-                    automatically_declare_parameters_from_overrides=False)
+    plan = mission_from_mapping({'mission': {
+        'name': 'm', 'scenario': 'crosscurrent_short_3d', 'arrival_radius': 30.0,
+        'dive_band': {'d_min': 3.0, 'd_max': 20.0}, 'surfacing': {'rule': 'each_waypoint'},
+        'limits': {'mission_time': 900.0}, 'waypoints': [{'north': 100.0, 'east': 0.0}]}},
+        'test')
+    base = load_scenario(plan.base)
+    sc = apply_mission(base, plan)
+    assert base.guidance.d_max == 50.0 and not base.navigation.surface_at_waypoints
+    path = tmp_path / 'mission_params.yaml'
+    path.write_text(yaml.safe_dump({'/**': {'ros__parameters': mission_params(sc)}}))
+    composed = composed_command(['simulator', 'guidance'], sc, '/glider', True, 0.0,
+                                tmp_path / 'own.yaml', params_files=[path])
+    single = node_command('guidance', sc, '/glider', True, 0.0, params_files=[path])
+    files = [a for i, a in enumerate(single) if i and single[i - 1] == '--params-file']
+    assert files == [*map(str, sc.files), str(path)]
+    assert str(path) in composed and composed.index(str(path)) > composed.index(str(sc.files[1]))
+
+    def declared(argv: list[str]):
+        context = Context()
+        rclpy.init(args=argv[argv.index('--ros-args'):], context=context,
+                   domain_id=int(ros_env['ROS_DOMAIN_ID']))
         try:
-            declared = declare_scenario(node)
+            node = rclpy.create_node('guidance', namespace='/glider', context=context)
+            try:
+                return declare_scenario(node)
+            finally:
+                node.destroy_node()
         finally:
-            node.destroy_node()
-    finally:
-        rclpy.shutdown(context=context)
-    assert declared.ctd == sc.ctd and declared.energy == sc.energy
+            rclpy.try_shutdown(context=context)
+
+    got = declared(single)
+    assert (got.guidance.d_min, got.guidance.d_max) == (3.0, 20.0)
+    assert got.info.time_limit == 900.0 and got.navigation.surface_at_waypoints
+    assert declared(node_command('guidance', sc, '/glider', True, 0.0,
+                                 ['guidance.d_max:=20.0'])).guidance.d_max == 50.0

@@ -121,14 +121,18 @@ def safe_name(name: str) -> str:
     return _SAFE_NAME.sub('_', name).lstrip('.') or 'scenario'
 
 
-def mission_params(sc: Scenario) -> list[str]:
-    """``-p`` overrides that give every node the mission's scenario (``apply_mission``):
-    time limit, dive band and the first waypoint as the target (the start heading)."""
+def mission_params(sc: Scenario) -> dict[str, dict[str, Any]]:
+    """The parameters that give every node the mission's scenario (``apply_mission``),
+    by section: time limit, dive band, the first waypoint as the target (the start
+    heading) and the surfacing policy (a navigator, sensors and the surface phase when it
+    surfaces). In a parameter file after the scenario's (a ``-p`` loses to the files)."""
     assert sc.target is not None
-    tgt = ', '.join(repr(float(c)) for c in sc.target.position_ned)
-    g = sc.guidance
-    return [f'scenario.time_limit:={sc.info.time_limit!r}', f'guidance.d_min:={g.d_min!r}',
-            f'guidance.d_max:={g.d_max!r}', f'target.position_ned:=[{tgt}]']
+    g, nav = sc.guidance, sc.navigation
+    return {'scenario': {'time_limit': sc.info.time_limit},
+            'guidance': {'d_min': g.d_min, 'd_max': g.d_max},
+            'target': {'position_ned': [float(c) for c in sc.target.position_ned]},
+            'navigation': {'surface_every': nav.surface_every,
+                           'surface_at_waypoints': nav.surface_at_waypoints}}
 
 
 def new_run_dir(runs: Path, sc: Scenario, mission_file: Path | None = None,
@@ -304,13 +308,19 @@ def run(sc: Scenario, *, lockstep: bool, rtf: float, namespace: str, record: boo
             graph.start('recorder', recorder_command(bag, sc, namespace, recorder,
                                                      log_dir / 'recorder_params.yaml',
                                                      plan))
-        extra = mission_params(sc) if plan is not None else ()
+        files: tuple[Path, ...] = ()
+        if plan is not None:  # after the scenario's file: a -p would lose to it
+            files = (log_dir / 'mission_params.yaml',)
+            files[0].write_text(yaml.safe_dump({'/**': {'ros__parameters':
+                                                        mission_params(sc)}}))
         if composed:
             graph.start('composed', composed_command(nodes(sc), sc, namespace, lockstep, rtf,
-                                                     log_dir / 'composed_params.yaml', extra))
+                                                     log_dir / 'composed_params.yaml',
+                                                     params_files=files))
         else:
             for name in nodes(sc):
-                graph.start(name, node_command(name, sc, namespace, lockstep, rtf, extra))
+                graph.start(name, node_command(name, sc, namespace, lockstep, rtf,
+                                               params_files=files))
         ready = (lambda: not watch.missing() and watch.action.server_is_ready()) \
             if plan is not None else (lambda: not watch.missing())
         try:

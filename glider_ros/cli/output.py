@@ -104,7 +104,8 @@ def refuse(prog: str, why: object) -> int:
 def waypoint_table(rows: list[dict[str, Any]]) -> str:
     """The per-waypoint figures (glider_ros.model.waypoint_metrics) as a table for people."""
     lines = ['waypoints:',
-             '  leg  name        waypoint NED (m)      radius  closest (m)  reached at (s)']
+             '  leg  name        waypoint NED (m)      radius  closest (m)  reached at (s)'
+             '  surfacings']
     for r in rows:
         reached = r.get('reached_time_s')
         ok = '' if r.get('within_radius') is None else (' ok' if r['within_radius']
@@ -113,5 +114,6 @@ def waypoint_table(rows: list[dict[str, Any]]) -> str:
         lines.append(f"  {r['leg']:>3}  {r.get('name') or '-'!s:<10}  "
                      f"({wp[0]:8.1f}, {wp[1]:8.1f})  {fmt(r.get('arrival_radius_m')):>6}  "
                      f"{r['closest_approach_m']:11.3f}  "
-                     f"{'-' if reached is None else f'{reached:.1f}':>14}{ok}")
+                     f"{'-' if reached is None else f'{reached:.1f}':>14}"
+                     f"{r.get('surfacings', 0):>12}{ok}")
     return '\n'.join(lines)

@@ -200,17 +200,19 @@ class GuidanceConfig:
 class SurfacingPolicy:
     """When a 3D glider surfaces for a GPS fix before the target (docs/MODEL.md "Surface
     phase"): at the first top of a climb after ``surface_every`` s of diving or once the
-    navigation's 1-σ position error reaches ``max_position_sigma`` m (0 = never, each);
+    navigation's 1-σ position error reaches ``max_position_sigma`` m (0 = never, each), and
+    with ``at_waypoints`` at each waypoint of a mission but the last (docs/MISSIONS.md);
     after the first fix it waits ``surface_wait`` s and dives again."""
 
     surface_every: float = 0.0
     max_position_sigma: float = 0.0
     surface_wait: float = 0.0
+    at_waypoints: bool = False
 
     @property
     def active(self) -> bool:
         """True if it ever surfaces before the target."""
-        return self.surface_every > 0.0 or self.max_position_sigma > 0.0
+        return self.surface_every > 0.0 or self.max_position_sigma > 0.0 or self.at_waypoints
 
 
 @dataclass(frozen=True)
@@ -493,6 +495,8 @@ class Guidance3D(_GuidanceBase):
         self._dive_start = 0.0
         self._surfacing_since = 0.0
         self._first_fix: float | None = None  # s, first fix of this surfacing
+        #: rad, the heading held on the climb of this surfacing (None: the line of sight)
+        self._surface_heading: float | None = None
         #: the target is the last waypoint: its proximity cylinder (eq. 4.6) ends the transit
         self.final_leg = True
         self.cylinder_radius = cfg.cylinder_radius  # m, of the final leg's cylinder
@@ -512,6 +516,7 @@ class Guidance3D(_GuidanceBase):
         self.mode = GlideMode.HOLD
         self._turning = abs(err) >= self.cfg.turn_tolerance
         self.to_surface = False
+        self._surface_heading = None
         self._dive_start = t
         why = self.unreachable_reason(state)
         if why is not None:
@@ -577,6 +582,9 @@ class Guidance3D(_GuidanceBase):
             self._setpoint = self._straight(GlideMode.SURFACE, psi_d, True)
             return self._setpoint
         self.to_surface = False
+        self._surface_heading = None
+        if not self._before_dive(t, state):
+            return self._setpoint  # the mission ended afloat: complete at the next update
         self._dive_start = t
         self._u0 = GlideMode.DOWN
         self._prev_psi = None
@@ -585,6 +593,23 @@ class Guidance3D(_GuidanceBase):
         self._emit(t, "dive", position_ned=(float(state[0]), float(state[1])),
                    fix_time_s=self._first_fix, heading_error_deg=math.degrees(err))
         return None
+
+    def _before_dive(self, t: float, state: Any) -> bool:
+        """Hook at the end of a surfacing for a fix, before the dive is planned (the
+        waypoint guidance decides there whether the fix reached its waypoint): False if the
+        glider stays at the surface (the mission ended there)."""
+        return True
+
+    def begin_surfacing(self, t: float, reason: str, depth: float,
+                        heading: float | None = None) -> None:
+        """Climb to the surface for a fix from here (``reason`` for the event, ``depth``
+        m), holding ``heading`` (rad; None: the line of sight) on the way up."""
+        self.to_surface = True
+        self._surfacing_since = t
+        self._first_fix = None
+        self._surface_heading = heading
+        self._emit(t, "surfacing", reason=reason, depth_m=depth,
+                   position_sigma_m=self.position_sigma)
 
     def update(self, t: float, state: Any) -> Setpoint:
         """One guidance step at time t (s) from the 3D state; returns the set-point."""
@@ -616,7 +641,8 @@ class Guidance3D(_GuidanceBase):
             self._setpoint = Setpoint(GlideMode.SPIRAL_UP, xi, r_p, m_b, psi_d, False, 0.0)
             return self._setpoint
         if self.to_surface:
-            sp = self._surface_for_fix(t, state, psi_d)
+            held = self._surface_heading
+            sp = self._surface_for_fix(t, state, psi_d if held is None else held)
             if sp is not None:
                 return sp
         if self._turning:
@@ -638,11 +664,7 @@ class Guidance3D(_GuidanceBase):
         elif z < cfg.d_min and self._u0 != GlideMode.DOWN:
             reason = self._surfacing_due(t)
             if reason is not None:  # the top of this climb is a surfacing (docs/MODEL.md)
-                self.to_surface = True
-                self._surfacing_since = t
-                self._first_fix = None
-                self._emit(t, "surfacing", reason=reason, depth_m=z,
-                           position_sigma_m=self.position_sigma)
+                self.begin_surfacing(t, reason, z)
                 return self._surface_for_fix(t, state, psi_d)  # type: ignore[return-value]
             u = GlideMode.DOWN
             self._emit(t, "boundary", which="d_min", depth_m=z)

@@ -37,6 +37,7 @@ from glider_ros.model.params import (
 )
 
 if typing.TYPE_CHECKING:
+    from glider_ros.model.navigation import NavigationConfig
     from glider_ros.model.scenario import Scenario
 
 __all__ = [
@@ -139,6 +140,16 @@ class Surfacing:
     rule: str = param("-", "never | each_waypoint | every", default="never")
     every_s: float = param("s", "rule 'every': seconds of diving between surfacings",
                            check=NON_NEGATIVE, default=0.0)
+
+    def navigation(self, nav: NavigationConfig) -> NavigationConfig:
+        """The ``navigation:`` section ``nav`` of a base scenario flying this rule:
+        ``each_waypoint`` surfaces at waypoints, ``every`` after ``every_s`` s of diving,
+        ``never`` adds nothing (the scenario's own policy stays)."""
+        if self.rule == "each_waypoint":
+            return dataclasses.replace(nav, surface_at_waypoints=True)
+        if self.rule == "every":
+            return dataclasses.replace(nav, surface_every=self.every_s)
+        return nav
 
     def __post_init__(self) -> None:
         if self.rule not in SURFACING_RULES:
@@ -436,10 +447,6 @@ def apply_mission(sc: Scenario, mission: MissionPlan) -> Scenario:
             raise GliderConfigError(f"{where}: datum {mission.datum} differs from the "
                                     f"scenario's {datum}")
         datum = mission.datum
-    if mission.surfacing.rule != "never":
-        raise GliderConfigError(f"{where}: surfacing.rule {mission.surfacing.rule}: not flown "
-                                "yet (surfacing between legs comes with the navigator); use "
-                                "never")
     start = sc.initial.position_ned
     try:
         first = next(mission.route(datum, (start[0], start[1])))
@@ -453,5 +460,6 @@ def apply_mission(sc: Scenario, mission: MissionPlan) -> Scenario:
     if mission.limits.mission_time is not None:
         info = dataclasses.replace(info, time_limit=mission.limits.mission_time)
     return dataclasses.replace(sc, info=info, guidance=guidance, datum=datum,
+                               navigation=mission.surfacing.navigation(sc.navigation),
                                target=TargetConfig((first.north, first.east, 0.0)),
                                schedule=None)

@@ -87,6 +87,9 @@ class NavigationConfig:
                                       "(0: no bound)", check=NON_NEGATIVE, default=0.0)
     surface_wait: float = param("s", "time at the surface after the first fix",
                                 check=NON_NEGATIVE, default=0.0)
+    surface_at_waypoints: bool = param("-", "surface at each waypoint of a mission but the "
+                                       "last (a mission's surfacing each_waypoint)",
+                                       default=False)
     current_estimate: bool = param("-", "false: dead reckoning and heading leave the "
                                    "estimated current out (the thesis guidance)", default=True)
     lost_after: float = param("s", "graph: sim time without a new estimate after which "
@@ -130,7 +133,8 @@ class NavigationConfig:
     @property
     def policy(self) -> SurfacingPolicy:
         """The surfacing policy the 3D guidance applies."""
-        return SurfacingPolicy(self.surface_every, self.max_position_sigma, self.surface_wait)
+        return SurfacingPolicy(self.surface_every, self.max_position_sigma, self.surface_wait,
+                               self.surface_at_waypoints)
 
 
 class FlightModel:

@@ -600,7 +600,7 @@ def build_mission(sc: Scenario, integrator: str = "rk4",
                           sc.initial.position_ned, water_speed=water_speed(glides),
                           min_made_good=0.0 if sc.current is None
                           else sc.current.min_speed_made_good)
-    if policy is not None:
+    if nav.onboard and sc.info.model == "3d":  # a mission may surface for fixes (action)
         surface = SurfacePhase(sc.vehicle, glides.down, current)
     if nav.estimate:  # the depth flown is the pressure's: the surface reads deeper than 0
         guidance.surface_tolerance = surface_reading(sc.sensors)

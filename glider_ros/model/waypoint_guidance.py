@@ -12,6 +12,18 @@ wider than its arrival radius) and the upward spiral to the surface (eq. 4.7): i
 the mission's REACHED. A single target (``set_target``) is a one-waypoint mission, flown
 exactly as :class:`~glider_ros.model.guidance.Guidance3D` flies it. A new mission preempts the
 one in flight and re-plans from where the glider is.
+
+Surfacing at each waypoint (the policy's ``at_waypoints``, a mission's ``surfacing:
+each_waypoint``): every waypoint, the last too, is not passed under water but surfaced at
+(no proximity cylinder, no spiral). The
+glider begins the climb to the surface (mode SURFACE, the heading of that moment held) once
+the horizontal distance to the waypoint is within the climb's own horizontal run from the
+depth z (:meth:`WaypointGuidance.climb_run`: z / tan ξ_up, scaled by the speed made good in
+moving water), so that it broaches at the waypoint, floats, waits for a GPS fix (the
+surface phase), and there decides: the waypoint is **reached** if the position after the fix
+is within its arrival radius, and the glider dives toward the next (at the last the
+mission is REACHED and complete there); otherwise (the dead reckoning was off) it dives
+toward the same waypoint again (event ``waypoint_retry``).
 """
 
 from __future__ import annotations
@@ -21,6 +33,7 @@ import math
 from collections.abc import Iterable, Iterator
 from typing import Any
 
+from glider_ros.model.current_guidance import crab_course
 from glider_ros.model.guidance import (
     GlideMode,
     GlideTable,
@@ -70,32 +83,38 @@ class WaypointGuidance(Guidance3D):
         self.closest: list[float] = []
         self.position_ne: tuple[float, float] | None = None  # m, the latest position seen
         self.base_cfg = cfg  # the scenario's; a mission may fly another dive band
+        self.base_policy = policy  # the scenario's; a mission may surface otherwise
+        self._for_waypoint = False  # the surfacing in progress is the active waypoint's
         self.single = True  # a single target: its events are Guidance3D's, no waypoint ones
         self._route: Iterator[Leg] = iter(())
 
     def set_mission(self, t: float, route: Iterable[Leg], state: Any,
-                    band: tuple[float, float] | None = None) -> None:
+                    band: tuple[float, float] | None = None,
+                    policy: SurfacingPolicy | None = None, single: bool = False) -> None:
         """Start (or preempt with) the mission of ``route`` from the current ``state``, in
-        the dive band ``band`` (d_min, d_max m; None: the scenario's)."""
+        the dive band ``band`` (d_min, d_max m; None: the scenario's), surfacing by
+        ``policy`` (None: the scenario's); ``single``: a single target's."""
         self._route = iter(route)
         first = next(self._route, None)
         if first is None:
             raise ValueError("a mission needs at least one leg")
         self.cfg = self.base_cfg if band is None else dataclasses.replace(
             self.base_cfg, d_min=band[0], d_max=band[1])
+        self.policy = self.base_policy if policy is None else policy
+        self._for_waypoint = False
         self.leg_number = 0
         self.legs = []
         self.arrivals = []
         self.closest = []
-        self.single = False
+        self.single = single
         self._begin(first)
         Guidance3D.set_target(self, t, (first.north, first.east, 0.0), state)
 
     def set_target(self, t: float, target_ned: tuple[float, float, float], state: Any) -> None:
         """A single target: the one-waypoint mission to ``target_ned`` (NED m, on the
         surface)."""
-        self.set_mission(t, [single_leg(target_ned, self.cfg.cylinder_radius)], state)
-        self.single = True
+        self.set_mission(t, [single_leg(target_ned, self.cfg.cylinder_radius)], state,
+                         single=True)
 
     def cancel(self, t: float) -> None:
         """End the mission in flight: ABORTED (CANCELLED), the upward straight glide to the
@@ -116,7 +135,7 @@ class WaypointGuidance(Guidance3D):
         self.leg = leg
         self.legs.append(leg)
         self.closest.append(math.inf)
-        self.final_leg = leg.last
+        self.final_leg = leg.last and not self.at_waypoints
         self.cylinder_radius = min(self.cfg.cylinder_radius, leg.arrival_radius)
 
     def _arrived(self, t: float, x: float, y: float) -> None:
@@ -129,24 +148,68 @@ class WaypointGuidance(Guidance3D):
         if not self.single:
             self._emit(t, "waypoint_reached", **record)
 
+    def _next_leg(self, t: float, state: Any) -> None:
+        """The active waypoint is reached at ``state``: on to the next one."""
+        self._arrived(t, float(state[0]), float(state[1]))
+        nxt = next(self._route)  # a leg that is not last has a successor
+        self.leg_number += 1
+        self._begin(nxt)
+        err = self.retarget(t, (nxt.north, nxt.east, 0.0), state)
+        self._emit(t, "next_waypoint", leg=self.leg_number, index=nxt.index,
+                   name=nxt.name, heading_error_deg=math.degrees(err))
+
+    def climb_run(self, t: float, state: Any) -> float:
+        """Horizontal distance over ground (m) of a straight climb to the surface from the
+        depth of ``state`` toward the active waypoint: z / tan ξ_up through the water, in
+        moving water scaled by the speed made good along the line of sight over the
+        speed through the water (the estimate flown, :func:`crab_course`)."""
+        run = max(float(state[2]), 0.0) / math.tan(self.cfg.xi_up)
+        if self.estimate is None or self.water_speed <= 0.0:
+            return run
+        cn, ce = self.estimate.velocity(t, float(state[0]), float(state[1]), float(state[2]))
+        made_good = crab_course(self.course(state), self.water_speed, cn, ce).made_good
+        return run * max(made_good, 0.0) / self.water_speed
+
+    @property
+    def at_waypoints(self) -> bool:
+        """Whether the mission surfaces at its waypoints (not a single target)."""
+        return not self.single and self.policy is not None and self.policy.at_waypoints
+
+    def _before_dive(self, t: float, state: Any) -> bool:
+        """After the fix of a surfacing, surfacing at waypoints: a fix within the arrival
+        radius reaches the waypoint (on to the next; the last ends the mission here, False);
+        the waypoint's own surfacing that ended outside it dives toward it again."""
+        ours, self._for_waypoint = self._for_waypoint, False
+        leg = self.leg
+        if leg is None or not self.at_waypoints:
+            return True
+        d = math.hypot(leg.north - float(state[0]), leg.east - float(state[1]))
+        if d <= leg.arrival_radius and leg.last:
+            self._decide(Outcome.REACHED, miss_distance=d)
+            return False
+        if d <= leg.arrival_radius:
+            self._next_leg(t, state)
+        elif ours:
+            self._emit(t, "waypoint_retry", leg=self.leg_number, index=leg.index,
+                       name=leg.name, distance_m=d)
+        return True
+
     def update(self, t: float, state: Any) -> Setpoint:
-        """One guidance step at t (s): the next waypoint once the active one is reached,
-        then the 3D guidance to it."""
+        """One guidance step at t (s): the next waypoint once the active one is reached
+        (or, surfacing at waypoints, the climb to it), then the 3D guidance to it."""
         leg = self.leg
         self.position_ne = (float(state[0]), float(state[1]))
         if leg is not None and self.mission_state == MissionState.TRANSIT:
             x, y = self.position_ne
             d = math.hypot(leg.north - x, leg.east - y)
             self.closest[-1] = min(self.closest[-1], d)
-        if leg is not None and not leg.last and self.mission_state == MissionState.TRANSIT:
-            if d <= leg.arrival_radius:
-                self._arrived(t, x, y)
-                nxt = next(self._route)  # a leg that is not last has a successor
-                self.leg_number += 1
-                self._begin(nxt)
-                err = self.retarget(t, (nxt.north, nxt.east, 0.0), state)
-                self._emit(t, "next_waypoint", leg=self.leg_number, index=nxt.index,
-                           name=nxt.name, heading_error_deg=math.degrees(err))
+        if leg is not None and self.mission_state == MissionState.TRANSIT:
+            if not self.at_waypoints:
+                if not leg.last and d <= leg.arrival_radius:
+                    self._next_leg(t, state)
+            elif not self.to_surface and d <= self.climb_run(t, state):
+                self._for_waypoint = True
+                self.begin_surfacing(t, "waypoint", float(state[2]), self.psi_d(state, t))
         was = self.outcome
         sp = super().update(t, state)
         if leg is not None and self.leg is leg and leg.last and was == Outcome.NONE \

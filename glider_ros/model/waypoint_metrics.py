@@ -12,6 +12,11 @@ guidance's target after it saw the sample): each run of one target is a leg. Per
     proximity cylinder, its first SURFACING sample); None if it did not.
 ``within_radius``
     ``closest_approach_m <= arrival_radius_m``.
+``surfacings``, ``surfacing_distances_m``
+    The surfacings for a fix while the waypoint was active (the glider came afloat: the
+    first sample of a run at depth exactly 0, the surface phase's) and at each the horizontal
+    distance to the waypoint (true, from the track). The final climb of a mission that
+    ends in the spiral is not one (``surfacing_distance_m`` of the mission metrics).
 """
 
 from __future__ import annotations
@@ -70,6 +75,9 @@ def waypoint_metrics(tr: MissionTrack, legs: Sequence[Leg]) -> list[dict[str, An
             after = surfacing[surfacing >= a]
             done = after.size and tr.outcome == Outcome.REACHED
             reached = float(tr.t[after[0]]) - t0 if done else None
+        afloat = tr.pos_ned[a:end, 2] == 0.0
+        broach = a + 1 + np.nonzero(afloat[1:] & ~afloat[:-1])[0]
+        surfaced = [float(np.hypot(*(tr.pos_ned[i, :2] - tgt[:2]))) for i in broach]
         radius = leg.arrival_radius if leg is not None else None
         out.append({
             "leg": k, "index": leg.index if leg is not None else None,
@@ -80,6 +88,7 @@ def waypoint_metrics(tr: MissionTrack, legs: Sequence[Leg]) -> list[dict[str, An
             "closest_approach_point_ned": p,
             "reached_time_s": reached,
             "within_radius": None if radius is None else bool(d <= radius),
+            "surfacings": len(surfaced), "surfacing_distances_m": surfaced,
         })
     return out
 

@@ -321,7 +321,7 @@ class GuidanceNode(GliderNode):
             self._message = f"t = {ev.t:.1f} s: {ev.kind.replace('_', ' ')} {data}".strip()
             self.get_logger().info(self._message)
         self._n_events = len(events)
-        self.publish_status()
+        self.publish_status(stamp)
         if self._goal is not None:
             fb = feedback_msg(self.guidance, self.water_speed, self._feedback)
             fb.header.stamp, fb.header.frame_id = stamp, self.odom_frame
@@ -329,11 +329,13 @@ class GuidanceNode(GliderNode):
             if self.guidance.mission_state == MissionState.COMPLETE:
                 self._finish_goal(self._message)
 
-    def publish_status(self) -> None:
-        """Publish guidance_status (latched) for the latest sample."""
+    def publish_status(self, stamp: object | None = None) -> None:
+        """Publish guidance_status (latched) for the sample stamped ``stamp`` (None: the
+        latest odom; on the estimate the guidance may step on a sample before its odom)."""
         g = self.guidance
         msg = GuidanceStatus()
-        stamp = self._odom.header.stamp if self._odom is not None else ns_to_stamp(0)
+        if stamp is None:
+            stamp = self._odom.header.stamp if self._odom is not None else ns_to_stamp(0)
         msg.header.stamp = stamp
         msg.header.frame_id = self.odom_frame
         msg.mission_state = int(g.mission_state)
@@ -398,6 +400,10 @@ class GuidanceNode(GliderNode):
             raise ConversionError('no odom received yet: the glider position is unknown')
         plan, band = plan_from_goal(goal, self.odom_frame, self.ned_frame, self.sc.datum,
                                     self.sc.guidance.cylinder_radius)
+        if plan.surfacing.rule != 'never' and self.briefing is None:
+            raise ConversionError(f'surfacing {plan.surfacing.rule}: this scenario has no '
+                                  'onboard navigation (GPS fixes come with a navigation: '
+                                  'source estimate or a surfacing policy)')
         _, x = self._state()
         legs = list(plan.route())[:len(plan.waypoints)]
         why, warnings = route_problems(legs, (x[0], x[1]), self.radius, self.spiral_radius)
@@ -436,7 +442,8 @@ class GuidanceNode(GliderNode):
             return result_msg(self.guidance, f'goal refused: {exc}')
         t, x = self._state()
         replan = self.guidance.mission_state in _ACTIVE
-        self.guidance.set_mission(t, plan.route(), x, band)
+        policy = plan.surfacing.navigation(self.sc.navigation).policy
+        self.guidance.set_mission(t, plan.route(), x, band, policy if policy.active else None)
         self._last_k = -1
         self.controller_watch.reset()
         self._message = (f'{"re-planned" if replan else "mission started"} at t = {t:.1f} s: '

@@ -254,12 +254,14 @@ def executable(name: str) -> list[str]:
 
 
 def node_command(name: str, sc: Scenario, namespace: str, lockstep: bool, rtf: float,
-                 extra: Sequence[str] = ()) -> list[str]:
+                 extra: Sequence[str] = (), params_files: Sequence[Path] = ()) -> list[str]:
     """Command line of node ``name`` of the graph flying ``sc`` (the parameter files of the
-    headless run), with the ``-p key:=value`` arguments ``extra`` (later ones win)."""
+    headless run, then ``params_files``: a later file wins), with the ``-p key:=value``
+    arguments ``extra`` (the node's own parameters: a ``-p`` does not override a key a
+    parameter file sets)."""
     vehicle, scenario = sc.files
-    cmd = [*executable(name), '--ros-args', '-r', f'__ns:={namespace}',
-           '--params-file', str(vehicle), '--params-file', str(scenario),
+    files = [a for f in (vehicle, scenario, *params_files) for a in ('--params-file', str(f))]
+    cmd = [*executable(name), '--ros-args', '-r', f'__ns:={namespace}', *files,
            '-p', f'lockstep:={str(lockstep).lower()}']
     if name == 'simulator':
         cmd += ['-p', f'real_time_factor:={float(rtf)!r}']
@@ -271,21 +273,22 @@ def node_command(name: str, sc: Scenario, namespace: str, lockstep: bool, rtf: f
 
 
 def composed_command(names: Sequence[str], sc: Scenario, namespace: str, lockstep: bool,
-                     rtf: float, params_file: Path, extra: Sequence[str] = ()) -> list[str]:
+                     rtf: float, params_file: Path, extra: Sequence[str] = (),
+                     params_files: Sequence[Path] = ()) -> list[str]:
     """Command line of the nodes ``names`` in one process (``glider-composed``) flying ``sc``
     with the parameters :func:`node_command` gives each; the ones for one node only are
-    written to ``params_file`` (keyed ``/**/<node>``); ``extra`` (``key:=value``) reaches
-    every node, as :func:`node_command`'s."""
+    written to ``params_file`` (keyed ``/**/<node>``); ``params_files`` and ``extra``
+    (``key:=value``) reach every node, as :func:`node_command`'s."""
     vehicle, scenario = sc.files
     own: dict[str, dict[str, object]] = {'simulator': {'real_time_factor': float(rtf)}}
     if not lockstep:
         own.update({n: {'use_sim_time': True} for n in names if n != 'simulator'})
     params_file.write_text(yaml.safe_dump(
         {f'/**/{n}': {'ros__parameters': p} for n, p in own.items() if n in names}))
-    return [*executable('composed'), *names, '--ros-args', '-r', f'__ns:={namespace}',
-            '--params-file', str(vehicle), '--params-file', str(scenario),
-            '--params-file', str(params_file), '-p', f'lockstep:={str(lockstep).lower()}',
-            *[a for p in extra for a in ('-p', p)]]
+    files = [a for f in (vehicle, scenario, *params_files, params_file)
+             for a in ('--params-file', str(f))]
+    return [*executable('composed'), *names, '--ros-args', '-r', f'__ns:={namespace}', *files,
+            '-p', f'lockstep:={str(lockstep).lower()}', *[a for p in extra for a in ('-p', p)]]
 
 
 # ---------------------------------------------------------------------------- readiness

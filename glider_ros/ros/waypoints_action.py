@@ -3,7 +3,7 @@
 :func:`plan_from_goal` checks a goal and turns it into a
 :class:`~glider_ros.model.mission.MissionPlan` (or raises :class:`ConversionError` with the
 reason: an empty list, a waypoint that does not convert, names or radii of the wrong length,
-a bad radius or dive band, a surfacing rule not flown yet); :func:`feedback_msg` and
+a bad radius or dive band, an unknown surfacing rule); :func:`feedback_msg` and
 :func:`result_msg` read the :class:`~glider_ros.model.waypoint_guidance.WaypointGuidance`.
 """
 
@@ -15,7 +15,7 @@ from collections.abc import Sequence
 from glider_msgs.action import FollowWaypoints
 
 from glider_ros.model.geo import Datum
-from glider_ros.model.mission import MissionPlan, Waypoint
+from glider_ros.model.mission import MissionPlan, Surfacing, Waypoint
 from glider_ros.model.outcome import Outcome, OutcomeReason
 from glider_ros.model.waypoint_guidance import WaypointGuidance
 from glider_ros.ros.conversions import ConversionError, target_to_ned
@@ -24,6 +24,9 @@ __all__ = ["feedback_msg", "goal_from_plan", "legs_text", "outcome_text", "plan_
            "result_msg"]
 
 Goal = FollowWaypoints.Goal
+#: the goal's surfacing numbers and the mission file's rules
+SURFACING = {Goal.SURFACING_NEVER: "never", Goal.SURFACING_EACH_WAYPOINT: "each_waypoint",
+             Goal.SURFACING_EVERY: "every"}
 
 
 def plan_from_goal(goal: Goal, enu_frame: str, ned_frame: str, datum: Datum | None,
@@ -63,11 +66,15 @@ def plan_from_goal(goal: Goal, enu_frame: str, ned_frame: str, datum: Datum | No
             raise ConversionError(f"dive band needs 0 <= d_min < d_max (got {goal.d_min:g}, "
                                   f"{goal.d_max:g})")
         band = (goal.d_min, goal.d_max)
-    if goal.surfacing != Goal.SURFACING_NEVER:
-        raise ConversionError(f"surfacing {goal.surfacing}: only SURFACING_NEVER is flown so "
-                              "far (surfacing between legs comes with the navigator)")
-    return MissionPlan("follow_waypoints", tuple(waypoints), default,
-                       loops=max(1, goal.loops)), band
+    rule = SURFACING.get(goal.surfacing)
+    if rule is None:
+        raise ConversionError(f"surfacing {goal.surfacing}: not a SURFACING_* value")
+    every = goal.surface_every if rule == "every" else 0.0
+    if rule == "every" and not (math.isfinite(every) and every > 0.0):
+        raise ConversionError(f"surfacing every needs surface_every > 0 s (got "
+                              f"{goal.surface_every:g})")
+    return MissionPlan("follow_waypoints", tuple(waypoints), default, loops=max(1, goal.loops),
+                       surfacing=Surfacing(rule, every)), band
 
 
 def goal_from_plan(plan: MissionPlan, datum: Datum | None,
@@ -94,6 +101,8 @@ def goal_from_plan(plan: MissionPlan, datum: Datum | None,
         goal.arrival_radii = [float(plan.arrival_radius if r is None else r) for r in radii]
     goal.arrival_radius = float(plan.arrival_radius)
     goal.loops = plan.loops
+    goal.surfacing = next(k for k, v in SURFACING.items() if v == plan.surfacing.rule)
+    goal.surface_every = float(plan.surfacing.every_s)
     if band is not None:
         goal.d_min, goal.d_max = (float(v) for v in band)
     return goal
