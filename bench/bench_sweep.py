@@ -2,7 +2,7 @@
 and uniform currents on an embedded Dask cluster (one worker per core), compiled loop; wall
 time and aggregate simulated seconds per wall second, beside the scalar loop's figure (a few
 of the same runs in this process, times the cores), and the per-run ratio of the compiled loop
-to the scalar one on those runs.
+to the scalar one on those runs and on one run of each thesis scenario.
 
 Run: ``.venv/bin/python bench/bench_sweep.py [SAMPLES]`` (part of ``make bench``).
 Aim: >= 30,000 simulated s per wall s (ten times the scalar per-core figure times the cores).
@@ -16,7 +16,10 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
+
 from glider_ros.model.fast import run_fast
+from glider_ros.model.scenario import list_scenarios, load_scenario
 from glider_ros.model.simulate import build_mission
 from glider_ros.sweep.runner import execute
 from glider_ros.sweep.spec import Sweep, load_sweep
@@ -37,21 +40,41 @@ parameters:
 
 
 def _per_run(sweep: Sweep, draws: list[tuple[tuple[float, ...], ...]]
-             ) -> tuple[float, float, float]:
-    """(simulated s, scalar wall s, compiled wall s) of the same runs, each built, flown and
-    measured (metrics) in this process on one core; the compiled loop warmed up first."""
+             ) -> tuple[float, np.ndarray, np.ndarray]:
+    """(simulated s, scalar s, compiled s) of the same runs, each built, flown and measured
+    (metrics) in this process on one core, in wall and CPU time ((wall, CPU) pairs); the
+    compiled loop warmed up first."""
     run_fast(build_mission(sweep.scenario_for(draws[0])))  # compile or load the cache
-    sim = scalar = fast = 0.0
+    sim = 0.0
+    scalar, fast = np.zeros(2), np.zeros(2)
     for values in draws:
-        t0 = time.perf_counter()
+        t0 = np.array([time.perf_counter(), time.process_time()])
         res = build_mission(sweep.scenario_for(values)).run()
-        t1 = time.perf_counter()
+        t1 = np.array([time.perf_counter(), time.process_time()])
         res_fast = run_fast(build_mission(sweep.scenario_for(values)))
-        fast += time.perf_counter() - t1
+        fast += np.array([time.perf_counter(), time.process_time()]) - t1
         scalar += t1 - t0
         sim += res.metrics["sim_time_s"]
         assert res_fast.metrics["sim_time_s"] == res.metrics["sim_time_s"]
     return sim, scalar, fast
+
+
+def _thesis_ratios() -> list[tuple[str, float, float]]:
+    """(scenario, scalar CPU s, compiled CPU s) of one run of each thesis scenario (still
+    water, no battery limit, the true state: what the compiled twin flies), built, flown and
+    measured in this process (CPU time: a loaded machine does not move it)."""
+    out = []
+    for name in list_scenarios():
+        sc = load_scenario(name)
+        if sc.current is not None or sc.energy.end_below > 0.0 or sc.navigation.onboard:
+            continue
+        run_fast(build_mission(sc))  # this guidance kind compiled or loaded
+        t0 = time.process_time()
+        build_mission(sc).run()
+        t1 = time.process_time()
+        run_fast(build_mission(sc))
+        out.append((name, t1 - t0, time.process_time() - t1))
+    return out
 
 
 def main() -> int:
@@ -63,8 +86,9 @@ def main() -> int:
         f.write_text(SWEEP.format(samples=samples))
         sweep = load_sweep(f)
         draws = sweep.draws()
-        sim, wall, wall_fast = _per_run(sweep, draws[:SCALAR_RUNS])
-        scalar = sim / wall
+        thesis = _thesis_ratios()
+        sim, per_scalar, per_fast = _per_run(sweep, draws[:SCALAR_RUNS])
+        scalar = sim / per_scalar[0]
         t0 = time.perf_counter()
         out = execute(sweep, Path(tmp) / "out", workers=cores)
         total_wall = time.perf_counter() - t0
@@ -84,9 +108,12 @@ def main() -> int:
     print(f"  scalar loop: {scalar:,.0f} simulated s per wall s on one core "
           f"({SCALAR_RUNS} of the same runs), x{cores} cores = {scalar * cores:,.0f}; "
           f"sweep / that = {agg / (scalar * cores):.1f}x")
-    print(f"  per run (build, fly, metrics; {SCALAR_RUNS} runs, one core): scalar "
-          f"{wall / SCALAR_RUNS * 1e3:,.0f} ms, compiled {wall_fast / SCALAR_RUNS * 1e3:,.1f} ms: "
-          f"{wall / wall_fast:.1f}x (aim >= 10x)")
+    (ws, cs), (wf, cf) = per_scalar / SCALAR_RUNS * 1e3, per_fast / SCALAR_RUNS * 1e3
+    print(f"  per run (build, fly, metrics; {SCALAR_RUNS} of the runs, one core): scalar "
+          f"{cs:,.0f} ms CPU ({ws:,.0f} wall), compiled {cf:,.1f} ms CPU ({wf:,.1f} wall): "
+          f"{cs / cf:.1f}x in CPU, {ws / wf:.1f}x in wall (aim >= 10x)")
+    print("  per run on the thesis scenarios, CPU, scalar / compiled: " + ", ".join(
+        f"{n} {a * 1e3:,.0f} / {b * 1e3:,.1f} ms = {a / b:.0f}x" for n, a, b in thesis))
     print(f"  load average: {load0:.1f} at the start, {os.getloadavg()[0]:.1f} at the end, on "
           f"{cores} cores")
     return 0
