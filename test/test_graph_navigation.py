@@ -26,12 +26,27 @@ TOL_M = 0.05
 NS = '/glider/'
 
 
+def _short(tmp_path: Path) -> Path:
+    """crosscurrent_short_3d made shorter for the graph (1669 s instead of 2774 s: target
+    250 m, dive band 2-25 m, a fix after 250 s of diving: still three surfacings)."""
+    text = (config_dir() / 'scenarios' / f'{SCENARIO}.yaml').read_text()
+    path = tmp_path / 'short.yaml'
+    path.write_text(text.replace('vehicle_file: slocum_3d.yaml',
+                                 f'vehicle_file: {config_dir() / "slocum_3d.yaml"}')
+                    .replace('position_ned: [500.0, 0.0, 0.0]', 'position_ned: [250.0, 0.0, 0.0]')
+                    .replace('d_max: 50.0', 'd_max: 25.0')
+                    .replace('surface_every: 600.0', 'surface_every: 250.0'))
+    return path
+
+
 def test_graph_flies_the_estimate_as_headless_with_noise_on(ros_env: dict[str, str],
                                                               tmp_path: Path) -> None:
-    sc = load_scenario(SCENARIO)
-    assert sc.sensors.noise and sc.navigation.estimate
+    path = _short(tmp_path)
+    sc = load_scenario(str(path))
+    assert sc.sensors.noise and sc.navigation.estimate and sc.target.position_ned[0] == 250.0
     headless = build_mission(sc).run().metrics
-    out = subprocess.run([*MISSION, SCENARIO, '--json', '--runs', str(tmp_path),
+    assert headless['surfacings_for_fix'] == 3
+    out = subprocess.run([*MISSION, str(path), '--json', '--runs', str(tmp_path),
                           '--wall-limit', '800'],
                          env=ros_env, capture_output=True, text=True, timeout=900)
     assert out.returncode == 0, out.stderr
@@ -54,7 +69,7 @@ def test_graph_flies_the_estimate_as_headless_with_noise_on(ros_env: dict[str, s
         return {(m.header.stamp.sec, m.header.stamp.nanosec) for m in msgs[topic]}
 
     samples = stamps('odom')
-    assert len(samples) > 20000
+    assert len(samples) > 16000
     # one pressure and one attitude sample per state sample, the estimate for each (all
     # but the last, perhaps, when the graph stops)
     for topic in ('pressure', 'imu', 'nav/odom'):
