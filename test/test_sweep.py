@@ -263,6 +263,15 @@ def test_worker_killed_mid_sweep_loses_and_doubles_nothing(tmp_path: Path, node_
     assert f"runs {samples}/{samples} done, 0 failed" in sweep.output()
 
 
+def test_a_noise_seed_is_not_ranked_in_the_sensitivity() -> None:
+    from glider_ros.sweep.results import sensitivity
+
+    rows = [{"run": i, "outcome": "reached", "closest_approach_m": 1.0 + i, "vehicle.K_D": 0.9
+             + 0.01 * i, "sensors.seed": 100.0 + i} for i in range(10)]
+    assert [d["parameter"] for d in sensitivity(rows, ("sensors.seed", "vehicle.K_D"))] == [
+        "vehicle.K_D"]
+
+
 def test_figures_when_a_bin_is_all_reached_or_none(tmp_path: Path) -> None:
     from glider_ros.sweep.results import write_figures
 

@@ -157,11 +157,14 @@ def _spearman(x: np.ndarray, y: np.ndarray) -> float | None:
 
 def sensitivity(rows: Sequence[dict[str, Any]], columns: Sequence[str],
                 metric: str = "closest_approach_m") -> list[dict[str, Any]]:
-    """Sampled columns ranked by |Spearman ρ| with ``metric`` (runs that finished)."""
+    """Sampled columns ranked by |Spearman ρ| with ``metric`` (runs that finished); a noise
+    seed (``*.seed``) names streams, not a quantity, and is not ranked."""
     ok = [r for r in rows if r["outcome"] != FAILED and r.get(metric) is not None]
     y = np.array([r[metric] for r in ok], float)
     out = []
     for c in columns:
+        if c.endswith(".seed"):
+            continue
         x = np.array([np.nan if r.get(c) is None else r[c] for r in ok], float)
         rho = _spearman(x, y)
         if rho is not None:
