@@ -210,11 +210,28 @@ def test_real_time_controller_death_locks_once_without_a_burst() -> None:
     assert len(lock_steps) == pytest.approx(200, abs=3)  # 2 s at x10
 
 
-def test_real_time_before_the_first_command_holds_silently() -> None:
+def test_real_time_waits_for_the_first_command_of_a_mission() -> None:
+    """Real time: sim time waits at the mission start until the controller answers (it may
+    still be matching its topics on a loaded machine), the sample republished every
+    resend_after; the first command starts the paced schedule, with no lock."""
     sim = Sim(lockstep=False, rtf=10.0)
     sim.start()
-    sim.do(sim.gate.tick(0.01), 0.01)
-    assert sim.steps(Do.STEP_LOCKED) == 1 and sim.log == ['mission started at t = 0.0 s']
+    done = [d for i in range(1, 100) for d in sim.do(sim.gate.tick(i * 0.01), i * 0.01)]
+    assert Do.STEP not in done and Do.STEP_LOCKED not in done and sim.gate.k == 0
+    assert done.count(Do.REPUBLISH) == 3  # at 0.25, 0.5, 0.75 s
+    sim.gate.command(0, ('u', 0), 0.995)
+    assert sim.do(sim.gate.tick(1.0), 1.0) == [Do.STEP]
+    assert sim.log == ['mission started at t = 0.0 s']
+
+
+def test_real_time_no_controller_at_the_start_locks_after_lockstep_timeout() -> None:
+    sim = Sim(lockstep=False, rtf=10.0)
+    sim.start()
+    t = T.lockstep_timeout
+    assert Do.STEP_LOCKED not in sim.do(sim.gate.tick(t - 0.01), t - 0.01)
+    assert sim.do(sim.gate.tick(t + 0.01), t + 0.01) == [Do.STEP_LOCKED]
+    assert sim.log[-1].startswith(f'no actuator command within {t:g} s of the mission start')
+    assert sim.do(sim.gate.tick(t + 0.02), t + 0.02) == [Do.STEP_LOCKED]  # paced from there
 
 
 def test_real_time_own_stall_does_not_lock() -> None:
@@ -293,23 +310,22 @@ def test_guidance_lost_not_during_hold_nor_a_paused_graph() -> None:
     assert why is not None and '(2.5 s of sim time)' in why
 
 
-def test_real_time_sample_completed_after_its_tick_is_answered() -> None:
-    """Real time: the control timer runs on sim time, so when a sample's /clock is handled
-    before its odom the tick commands the previous sample; the sample is then answered the
-    moment it is complete (once), and a later tick commands the latest again."""
+def test_real_time_each_sample_is_answered_at_once() -> None:
+    """Real time: every complete sample is answered when it completes (no tick needed: the
+    /clock may come later, or not yet be matched at start-up), a republished one again
+    (the simulator waits for it at a mission start); the control timer repeats the
+    latest."""
     p = SamplePairing(PERIOD, 10, False, T)
+    assert p.tick() is None  # nothing to command yet
     p.setpoint(0, 0.0)
-    p.odom(100 * NS, 0.0)
-    assert p.internal(100 * NS, 0.0) is None  # before its tick: the tick commands it
-    assert p.tick(100 * NS) == 100 * NS
-    assert p.tick(103 * NS) == 100 * NS  # the clock ran three periods ahead of the state
+    assert p.odom(100 * NS, 0.0) is None  # its internal_state not in yet
+    assert p.internal(100 * NS, 0.0) == 100 * NS
+    assert p.odom(100 * NS, 0.5) == 100 * NS  # republished: answered again
+    assert p.tick() == 100 * NS  # the timer repeats it
     for k in (101, 102, 103):
         p.odom(k * NS, 1.0)
         assert p.internal(k * NS, 1.0) == k * NS
-    assert p.internal(103 * NS, 1.0) is None  # a republished sample: answered already
-    p.odom(104 * NS, 1.0)
-    assert p.internal(104 * NS, 1.0) is None
-    assert p.tick(104 * NS) == 104 * NS
+    assert p.tick() == 103 * NS
 
 
 def test_real_time_catch_up_after_a_stall_is_answered_not_locked() -> None:
@@ -323,7 +339,7 @@ def test_real_time_catch_up_after_a_stall_is_answered_not_locked() -> None:
     p.setpoint(0, 0.0)
     sim.start()
     dt = sim.gate.tick_period
-    now, published = 0.0, 0
+    now, published = 0.0, -1  # sample 0: published at the mission start
     while now < 12.0:
         now = round(now + dt, 9)
         if 4.0 <= now < 7.0:
@@ -332,12 +348,12 @@ def test_real_time_catch_up_after_a_stall_is_answered_not_locked() -> None:
         new = range(published + 1, sim.gate.k + 1)
         answers = []
         if len(new) > 1:  # a jump: the /clock messages first, the timer fires once
-            answers.append(p.tick(sim.gate.k * NS))
+            answers.append(p.tick())
         for k in new:
             p.odom(k * NS, now)
             answers.append(p.internal(k * NS, now))
         if len(new) == 1:  # one step: the sample, then its tick
-            answers.append(p.tick(sim.gate.k * NS))
+            answers.append(p.tick())
         published = sim.gate.k
         for t_ns in answers:
             if t_ns is not None:

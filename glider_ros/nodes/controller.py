@@ -147,7 +147,7 @@ class ControllerNode(GliderNode):
     def _on_timer(self) -> None:
         if self.stats is not None:
             self.stats.tick()
-        self._answer(self.pairing.tick(self.get_clock().now().nanoseconds))
+        self._answer(self.pairing.tick())
 
     def command(self, t_ns: int) -> None:
         """Compute and publish the command for the latest sample, stamped ``t_ns``."""

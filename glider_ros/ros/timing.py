@@ -48,11 +48,12 @@ class Timeouts:
         1.0, 's', 'real time: no actuator command for this long locks the actuators',
         0.01, 60.0)
     lockstep_timeout: float = _timeout(
-        5.0, 's', 'lockstep: the simulator waits this long for the command of a period '
-        '(sim time stands still), then locks the actuators', 0.01, 60.0)
+        5.0, 's', 'lockstep (and real time for the first command of a mission): the '
+        'simulator waits this long for the command of a period (sim time stands still), then '
+        'locks the actuators', 0.01, 60.0)
     resend_after: float = _timeout(
-        0.25, 's', 'lockstep: the simulator republishes a sample not answered by then',
-        0.01, 60.0)
+        0.25, 's', 'lockstep (and real time before the first command): the simulator '
+        'republishes a sample not answered by then', 0.01, 60.0)
     stall_repair: float = _timeout(
         3.5, 's', 'after a stall of the simulator, no lock for this long (a command dropped '
         'meanwhile comes back on the next DDS heartbeat)', 0.0, 60.0)
@@ -198,6 +199,7 @@ class StepGate:
         self._repair_until = -math.inf  # no lock before this (after a stall of this node)
         self._last_idle = -math.inf
         self._held = False  # real time: waiting for a fresh command
+        self._resent = -math.inf  # real time: wall time the waiting sample was last published
         self._slow_said = False
         threshold = timeouts.command_timeout / 2
         self._tick_stall = StallWatch(self.tick_period, threshold, now)
@@ -224,6 +226,7 @@ class StepGate:
             self._wait_since = self._run_since = self._mission_wall = now
             self._k_run = self._k_mission = self.k
             self._held = False
+            self._resent = now
             self._say('info', f'mission started at t = {self._t():.1f} s')
             return [Action(Do.REPUBLISH)]
         if not active and self.active:
@@ -293,22 +296,35 @@ class StepGate:
             if cmd is None or cmd[0] != self.k:
                 return None
             return self._step_with(cmd[1])
+        if cmd is None:
+            return self._first_command(now)
         # `now` of the tick, not re-read: stopped mid-loop, this node must not count its
         # own stall against the command
-        stale = cmd is None or now - self._cmd_wall > self.t.command_timeout
-        if stale and (cmd is None or now >= self._repair_until):
-            # before the first command of a mission the actuators hold silently
-            if now - self._run_since > self.t.command_timeout or cmd is not None:
-                self._lock(f'no actuator command for {self.t.command_timeout:g} s')
+        if now - self._cmd_wall > self.t.command_timeout and now >= self._repair_until:
+            self._lock(f'no actuator command for {self.t.command_timeout:g} s')
             self._resume(now)
             return Action(Do.STEP_LOCKED)
-        assert cmd is not None
         age = self.k - cmd[0]
         if age > self.t.command_max_age:
             self._hold(now, age)
             return None
         self._resume(now)
         return self._step_with(cmd[1])
+
+    def _first_command(self, now: float) -> Action | None:
+        """Real time, no command yet in this mission: sim time waits at the start (the
+        controller may still be matching its topics), the sample republished every
+        ``resend_after``; after ``lockstep_timeout`` the actuators lock and it steps."""
+        if self.state == SimState.RUNNING and now - self._run_since <= self.t.lockstep_timeout:
+            self._held = True
+            if now - self._resent >= self.t.resend_after:
+                self._resent = now
+                return Action(Do.REPUBLISH)
+            return None
+        self._lock(f'no actuator command within {self.t.lockstep_timeout:g} s of the '
+                   'mission start')
+        self._resume(now)
+        return Action(Do.STEP_LOCKED)
 
     def _resume(self, now: float) -> None:
         """After a wait for a fresh command the schedule restarts here (one step due): the
@@ -393,10 +409,11 @@ class SamplePairing:
     state by more than ``nav_hold`` s of sim time: then it is held.  In lockstep each sample
     t_k is answered once, after the set-point stamped t_k when guidance is due at t_k
     (k % every == 0); a republished sample is answered again (the simulator still waits).
-    In real time the control timer (on sim time, :meth:`tick`) commands the latest sample; a
-    sample that completes after the tick due for it (its /clock came first) is answered at
-    once, or a simulator waiting for a fresh command (sim time stopped, so no tick) would
-    wait for ever.  Stamps are integer nanoseconds.
+    In real time each sample (a republished one too) is answered the moment it is
+    complete, and the control timer (on sim time, :meth:`tick`) repeats the latest at the
+    control rate: a simulator waiting for a fresh command stops sim time, so a command that
+    waited for a tick (or for a /clock not yet matched) would never come.  Stamps are
+    integer nanoseconds.
     """
 
     def __init__(self, period: float, every: int, lockstep: bool, timeouts: Timeouts,
@@ -416,17 +433,11 @@ class SamplePairing:
         self._pending_wall = 0.0  # wall time it became complete
         self._sp_ns = -1
         self._sp_wall = 0.0
-        self._tick_ns = -1  # real time: sim time of the latest control-timer tick
-        self._answered_ns = -1  # real time: the latest stamp commanded
 
-    def tick(self, clock_ns: int) -> int | None:
-        """Real time: the control timer fired at sim time ``clock_ns``; the stamp to command
-        (the latest complete sample, again if nothing newer) or None before any."""
-        self._tick_ns = max(self._tick_ns, clock_ns)
-        if self.sample_ns < 0:
-            return None
-        self._answered_ns = max(self._answered_ns, self.sample_ns)
-        return self.sample_ns
+    def tick(self) -> int | None:
+        """Real time: the control timer fired; the stamp to command (the latest complete
+        sample, again if nothing newer) or None before any."""
+        return self.sample_ns if self.sample_ns >= 0 else None
 
     def odom(self, stamp_ns: int, now: float) -> int | None:
         """An odom sample arrived; returns the stamp to command now (lockstep) or None."""
@@ -455,10 +466,7 @@ class SamplePairing:
         self.sample_ns = t_ns
         if self.lockstep:
             return self.answer()
-        if self._answered_ns < t_ns <= self._tick_ns:
-            self._answered_ns = t_ns  # completed after its tick: answered now
-            return t_ns
-        return None
+        return t_ns  # real time: answered now (a republished one again: the simulator waits)
 
     @property
     def nav_held(self) -> bool:
