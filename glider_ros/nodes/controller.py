@@ -138,6 +138,7 @@ class ControllerNode(GliderNode):
         back, t_ns = self.pairing.setpoint(stamp_to_ns(msg.header.stamp), time.monotonic())
         if back:
             self.get_logger().info('guidance back: following its set-points again')
+            self.diagnostics.publish()
         self._answer(t_ns)
 
     def _answer(self, t_ns: int | None) -> None:
@@ -176,6 +177,7 @@ class ControllerNode(GliderNode):
         if why is not None:
             self.setpoint = self._abort
             self.get_logger().error(f'guidance lost: {why}; flying the up glide to the surface')
+            self.diagnostics.publish()  # at once: the mission's outcome must not wait 1 s for it
             self._answer(self.pairing.answer() if self.lockstep else None)
         for topic, stale, age in self.inputs.watch(now):
             if stale:
