@@ -2,6 +2,9 @@
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
+# `make test` on 2 worker processes, the tests of a module on one (its fixtures run once);
+# `make test XDIST=` runs it in this process alone
+XDIST  ?= -n 2 --dist loadscope
 
 .PHONY: setup test test-fast lint bench demo doctor clean check-foxglove foxglove-deps
 
@@ -12,7 +15,7 @@ setup:
 # The whole suite, the Foxglove decode check included when Node.js is present.
 # pytest's exit 5 (no test collected) fails like any other non-zero exit.
 test: setup foxglove-deps
-	@$(BIN)/python -m pytest $(PYTEST_ARGS); code=$$?; \
+	@$(BIN)/python -m pytest $(XDIST) $(PYTEST_ARGS); code=$$?; \
 	  if [ $$code -eq 5 ]; then echo "make test: pytest collected no test" >&2; fi; exit $$code
 
 # Model, bag and conversion tests only: no node process, no DDS, no colcon (about a minute).

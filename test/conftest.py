@@ -74,10 +74,18 @@ GRAPH_FIXTURES = frozenset({'ros_env', 'node_process', 'graph', 'domain_lease'})
 
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
-    """Mark every test that uses a leased ROS domain ``graph`` (test tiers, Makefile)."""
+    """Mark every test that uses a leased ROS domain ``graph`` (test tiers, Makefile), and
+    run the modules with colcon builds, then those with graph tests, first: on the workers
+    of ``make test`` (a module per worker) the long ones start at once, not last."""
     for item in items:
         if GRAPH_FIXTURES & set(getattr(item, 'fixturenames', ())):
             item.add_marker(pytest.mark.graph)
+    rank: dict[str, int] = {}
+    for item in items:
+        kind = 0 if item.get_closest_marker('colcon') else (
+            1 if item.get_closest_marker('graph') else 2)
+        rank[item.nodeid.split('::')[0]] = min(kind, rank.get(item.nodeid.split('::')[0], 2))
+    items.sort(key=lambda item: rank[item.nodeid.split('::')[0]])
 
 
 @pytest.hookimpl(tryfirst=True, hookwrapper=True)
