@@ -71,10 +71,20 @@ def _check_dac(files: list[Path], tag: str) -> None:
 
 
 def test_sea_name_is_checked_against_the_ncei_table(survey: Path, tmp_path: Path) -> None:
-    """The sea names are NCEI's (the plugin's shipped table): a name not in it fails the
-    required global attributes check."""
+    """The sea names are NCEI's (the plugin's shipped table): --sea-name gives the operating
+    area's (none given: 'World-Wide Distribution'); a name not in it fails the required
+    global attributes check."""
     assert export(survey, 'dac', tmp_path / 'dac').returncode == 0
     path = sorted((tmp_path / 'dac').glob('*.nc'))[0]
+    with netCDF4.Dataset(path) as nc:
+        assert nc.sea_name == 'World-Wide Distribution'  # none given: NCEI's "no sea"
+    out = export(survey, 'dac', tmp_path / 'monterey', '--sea-name',
+                 'Coastal Waters of California')  # where survey_3d's datum lies
+    assert out.returncode == 0, out.stderr
+    given = sorted((tmp_path / 'monterey').glob('*.nc'))[0]
+    with netCDF4.Dataset(given) as nc:
+        assert nc.sea_name == 'Coastal Waters of California'
+    assert check(given, 'gliderdac', 'sea_name_given_dac')['passed']
     with netCDF4.Dataset(path, 'a') as nc:
         nc.sea_name = 'Sea of Simulation'
     r = check(path, 'gliderdac', 'bad_sea_name_dac')
@@ -136,6 +146,8 @@ def test_bad_input_is_refused_in_one_line(survey: Path, tmp_path: Path) -> None:
     (tmp_path / 'file').write_text('x')
     out = export(survey, 'dac', tmp_path / 'file')
     assert out.returncode == 2 and 'not a directory' in out.stderr
+    out = export(survey, 'dac', tmp_path / 'o', '--sea-name', ' ')
+    assert out.returncode == 2 and out.stderr.count('\n') == 1 and 'sea name' in out.stderr
 
 
 def test_output_directory_with_files_needs_force(survey: Path, tmp_path: Path) -> None:

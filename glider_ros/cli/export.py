@@ -5,6 +5,7 @@ Usage::
     glider-export BAG --format dac --out DIR   # IOOS Glider DAC NetCDF v2, a file a profile
     glider-export BAG --format og1 --out DIR   # OceanGliders OG1.0, one trajectory file
     glider-export BAG --format dac --out DIR --force   # replace a previous export in DIR
+    glider-export BAG --format dac --out DIR --sea-name 'Ligurian Sea'   # NCEI sea name
 
 Needs a bag of a mission flown with a ``datum:`` and a ``ctd:`` section that dived; anything
 else is refused in one line (exit status 2). DIR must be empty or new unless ``--force``;
@@ -13,6 +14,8 @@ the files are written complete before they replace anything (docs/EXPORT.md).
 
 from __future__ import annotations
 
+import argparse
+import dataclasses
 import sys
 from pathlib import Path
 
@@ -26,6 +29,13 @@ PROG = 'glider-export'
 WRITERS = {'dac': write_dac, 'og1': write_og1}
 
 
+def _sea_name(text: str) -> str:
+    name = text.strip()
+    if not name or not name.isprintable():
+        raise argparse.ArgumentTypeError('a sea name is printable text, not empty')
+    return name
+
+
 @pipe_safe
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``glider-export BAG --format dac|og1 --out DIR [--force]``."""
@@ -37,9 +47,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--out', required=True, type=Path, help='output directory')
     parser.add_argument('--force', action='store_true',
                         help='replace the files of a previous export in --out')
+    parser.add_argument('--sea-name', type=_sea_name, default='World-Wide Distribution',
+                        help="DAC sea_name: the NCEI sea name of the operating area, e.g. "
+                        "'Coastal Waters of California' (default: 'World-Wide Distribution', "
+                        "NCEI's name for none in particular)")
     args = parser.parse_args(sys.argv[1:] if argv is None else argv)
     try:
-        data = load_mission_data(args.bag)
+        data = dataclasses.replace(load_mission_data(args.bag), sea_name=args.sea_name)
         writer = WRITERS[args.format]
         files, removed = export_into(args.out, args.force, lambda d: writer(data, d))
     except (ExportError, OutputDirError, OSError) as err:

@@ -80,7 +80,7 @@ def global_attributes(data: MissionData, title: str) -> dict[str, Any]:
         "keywords_vocabulary": "GCMD Science Keywords",
         "license": "Simulated data; no restriction.",
         "metadata_link": "https://example.org/glider_ros/docs/EXPORT.md",
-        "references": "docs/EXPORT.md of glider_ros", "sea_name": "Coastal Waters of California",
+        "references": "docs/EXPORT.md of glider_ros", "sea_name": data.sea_name,
         "standard_name_vocabulary": "CF Standard Name Table v27",
         "platform_type": PLATFORM_TYPE, "wmo_id": "0000000",
         "geospatial_lat_min": float(lat.min()), "geospatial_lat_max": float(lat.max()),

@@ -62,6 +62,8 @@ class MissionData:
     series: MissionSeries
     epoch: float  # s since 1970 of sim time 0
     custom: dict[str, Any]
+    #: NCEI sea name of the operating area (DAC ``sea_name``; glider-export --sea-name)
+    sea_name: str = "World-Wide Distribution"
 
     def current_uv(self, prof: Profile) -> tuple[float, float, float, float, float]:
         """(time, lat, lon, u east, v north) of the depth-averaged water velocity over the
