@@ -481,10 +481,14 @@ def mission_metrics(s: MissionSeries, surface_depth: float | None = None,
     energy = bag_energy(s, surface_depth, bounds or depth_bounds(s))
     if energy is not None:
         m['energy'] = energy
-    if len(s.t_current) > 1:  # moving water: drift, cross-track error (model/current_metrics)
-        t, pos = s.t, s.pos_ned
-        at = np.column_stack([np.interp(s.t_current, t, pos[:, i]) for i in range(3)])
-        m.update(current_metrics(s.t_current, at, s.current_ne,
+    # the mission ends at its first COMPLETE status, as headless: the graph may step a few
+    # periods more before the simulator hears of it (a loaded machine: 249 in CI)
+    done = s.t_state[s.state == STATE_COMPLETE]
+    flown = s.t_current <= (done[0] + 1e-9 if len(done) else math.inf)
+    if np.count_nonzero(flown) > 1:  # moving water: drift, cross-track error
+        t, pos, t_cur = s.t, s.pos_ned, s.t_current[flown]
+        at = np.column_stack([np.interp(t_cur, t, pos[:, i]) for i in range(3)])
+        m.update(current_metrics(t_cur, at, s.current_ne[flown],
                                  None if s.target_ned is None else tuple(s.target_ned),
                                  m.get('closest_approach_time_s')))
     m.update(navigation_metrics(s))

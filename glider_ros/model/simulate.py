@@ -516,7 +516,8 @@ class Mission:
             psi_d=np.array([r[3].psi_d for r in rows]),
             mission_state=np.array([r[4] for r in rows], dtype=np.int64),
             xi_d=np.array([r[3].xi_d for r in rows]),
-            target_series=None if self.route is None else np.array(
+            target_series=None if self.route is None and not isinstance(
+                self.loop.guidance, WaterFrameGuidance) else np.array(
                 [r[5] if r[5] is not None else (math.nan,) * 3 for r in rows],
                 dtype=float).reshape(len(rows), 3),
             events=list(self.loop.guidance.events),

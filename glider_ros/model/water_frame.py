@@ -43,6 +43,7 @@ class WaterFrameGuidance:
         object.__setattr__(self, "_inner", inner)
         object.__setattr__(self, "_pos", desc.position)
         object.__setattr__(self, "_v", v)
+        object.__setattr__(self, "_t", 0.0)  # s, the latest update or set_target
 
     def water_position(self, t: float, position: tuple[float, ...]) -> tuple[float, ...]:
         """Ground position (m, NED) at sim time ``t`` (s) → water-frame position (m)."""
@@ -53,8 +54,19 @@ class WaterFrameGuidance:
         pos = self._pos
         return (*x[:pos.start], *self.water_position(t, x[pos]), *x[pos.stop:])
 
+    @property
+    def target_ned(self) -> tuple[float, float, float] | None:
+        """Where the target is over ground now (m, NED; the latest update's time), so the
+        status and the metrics measure the ground track against the drifting target."""
+        tgt = self._inner.target_ned
+        if tgt is None:
+            return None
+        vn, ve = self._v[0], (0.0 if len(self._v) == 2 else self._v[1])
+        return tgt[0] + vn * self._t, tgt[1] + ve * self._t, tgt[2]
+
     def update(self, t: float, state: Any) -> Any:
         """The wrapped guidance's update on the water-frame state."""
+        object.__setattr__(self, "_t", t)
         return self._inner.update(t, self._state(t, state))
 
     def _ne(self, t: float, north: float, east: float) -> tuple[float, float]:
@@ -64,6 +76,7 @@ class WaterFrameGuidance:
     def set_target(self, t: float, target_ned: tuple[float, float, float], state: Any) -> None:
         """A target over ground at ``t`` (m, NED): the water that is there then."""
         n, e, d = target_ned
+        object.__setattr__(self, "_t", t)
         self._inner.set_target(t, (*self._ne(t, n, e), d), self._state(t, state))
 
     def set_mission(self, t: float, route: Iterable[Leg], state: Any,
@@ -72,6 +85,7 @@ class WaterFrameGuidance:
         legs = [dataclasses.replace(leg, **dict(zip(("north", "east"),
                                                     self._ne(t, leg.north, leg.east),
                                                     strict=True))) for leg in route]
+        object.__setattr__(self, "_t", t)
         self._inner.set_mission(t, legs, self._state(t, state), band)
 
     def __getattr__(self, name: str) -> Any:
