@@ -62,6 +62,9 @@ def test_galilean_invariance_over_a_whole_mission(scenario: str,
     assert_allclose(moving.x[:, :n_pos], still.x[:, :n_pos] + drift, rtol=1e-12, atol=1e-9)
     # the ground track did move: this is no still-water run
     assert np.max(np.abs(moving.x[:, 0] - still.x[:, 0])) > 100.0
+    # the metrics measure to where the drifting target is (updated each guidance period)
+    for key in ("closest_approach_m", "surfacing_distance_m"):
+        assert abs(moving.metrics[key] - still.metrics[key]) < 0.2, key
 
 
 def test_zero_current_reproduces_still_water_exactly() -> None:

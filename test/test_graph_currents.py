@@ -76,7 +76,14 @@ def test_galilean_invariance_through_the_graph(ros_env: dict[str, str], tmp_path
                           '--wall-limit', '600'],
                          env=ros_env, capture_output=True, text=True, timeout=700)
     assert out.returncode == 0, out.stderr
-    assert json.loads(out.stdout)['stopped_by'] == 'complete'
+    doc = json.loads(out.stdout)
+    assert doc['stopped_by'] == 'complete'
+    # runner, bag analysis and headless measure to where the drifting target is
+    drifting = build_mission(sc).run().metrics
+    from_bag = json.loads(next(tmp_path.glob('*/analysis/metrics.json')).read_text())
+    for key in ('closest_approach_m', 'surfacing_distance_m'):
+        assert abs(doc['metrics'][key] - drifting[key]) < 1e-6, key
+        assert abs(from_bag[key] - drifting[key]) < 1e-6, key
     odom = [m for _, m in iter_decoded(next(tmp_path.glob('*/bag')), ['/glider/odom'])]
     t = np.array([m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in odom])
     k = np.rint(t / sc.timing.control_period).astype(int)

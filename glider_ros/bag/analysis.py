@@ -446,7 +446,8 @@ def series_track(s: MissionSeries) -> MissionTrack:
         same = np.abs(s.t_internal[j] - s.t) < 1e-6
         r_p[same], m_b[same] = s.r_p[j[same]], s.m_b[j[same]]
     target = np.full((n, 3), np.nan)
-    if 'waypoints' in s.custom_data and len(s.t_state):  # the active waypoint of each sample
+    moves = s.custom_data.get('target_drifts') == 'true'  # fixed in the water
+    if ('waypoints' in s.custom_data or moves) and len(s.t_state):  # each sample's target
         for c in range(3):
             target[:, c] = _at_samples(s.t, s.t_state, s.status_target[:, c], math.nan)
     elif s.target_ned is not None:
@@ -456,7 +457,7 @@ def series_track(s: MissionSeries) -> MissionTrack:
     return MissionTrack(model=model, t=s.t, pos_ned=s.pos_ned, euler=s.euler, mode=mode,
                         mission_state=state, target_ned=target, r_p=r_p, m_b=m_b, xi_d=xi_d,
                         events=events, outcome=s.outcome, outcome_reason=s.outcome_reason,
-                        miss_distance=s.miss_distance)
+                        miss_distance=s.miss_distance, target_moves=moves)
 
 
 def mission_metrics(s: MissionSeries, surface_depth: float | None = None,

@@ -99,9 +99,11 @@ def recorder_custom_data(sc: Scenario, plan: MissionPlan | None = None) -> list[
     datum = [] if sc.datum is None else [  # the odom origin on WGS84 (glider-export)
         f'datum_latitude_deg={sc.datum.latitude_deg!r}',
         f'datum_longitude_deg={sc.datum.longitude_deg!r}', f'datum_height={sc.datum.height!r}']
+    drifts = ['target_drifts=true'] if sc.current is not None and sc.current.target_drifts \
+        else []  # the status's target moves with the water: metrics measure to it
     return [f'scenario={sc.name}', f'model={sc.info.model}', f'd_min={g.d_min!r}',
             f'd_max={g.d_max!r}', f'surface_depth={g.surface_depth!r}',
-            f'cylinder_radius={g.cylinder_radius!r}', *energy, *legs, *datum]
+            f'cylinder_radius={g.cylinder_radius!r}', *energy, *legs, *datum, *drifts]
 
 
 def recorder_command(bag: Path, sc: Scenario, namespace: str, node_name: str,

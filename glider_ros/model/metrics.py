@@ -70,13 +70,14 @@ def closest_approach(pos: NDArray[np.float64], tgt: NDArray[np.float64],
                      t: NDArray[np.float64], horizontal: bool
                      ) -> tuple[float, list[float], float]:
     """Smallest distance (m) from the path ``pos`` (N, 3, NED m) at times ``t`` (s) to
-    ``tgt``, with the point and the time where it occurs, refined on the two segments
-    around the closest sample; ``horizontal`` ignores depth."""
+    ``tgt`` ((3,), or (N, 3) for a target that moves), with the point and the time where
+    it occurs, refined on the two segments around the closest sample; ``horizontal``
+    ignores depth."""
     d = pos - tgt
     if horizontal:
         d[:, 2] = 0.0
     dist = np.linalg.norm(d, axis=1)
-    i = int(np.argmin(dist))
+    i = int(np.argmin(np.where(np.isfinite(dist), dist, np.inf)))  # NaN: no target yet
     best = (float(dist[i]), pos[i].tolist(), float(t[i]))
     for j in (i - 1, i):  # the two segments around the best sample
         if j < 0 or j + 1 >= len(pos):
@@ -164,7 +165,8 @@ def mission_metrics(tr: MissionTrack, bounds: tuple[float, float] | None,
     tgt = tr.target
     if tgt is not None:
         horizontal = tr.model == "3d"
-        d, p, tc = closest_approach(pos, tgt, t, horizontal)
+        at = tr.target_ned if tr.target_moves else tgt  # where it is at each sample
+        d, p, tc = closest_approach(pos, at, t, horizontal)
         m["closest_approach_m"] = d
         m["closest_approach_point_ned"] = p
         m["closest_approach_time_s"] = tc
@@ -182,10 +184,11 @@ def mission_metrics(tr: MissionTrack, bounds: tuple[float, float] | None,
             ps = pos[j] + s * (pos[i] - pos[j])
             m["surfacing_point_ned"] = ps.tolist()
             m["mission_time_s"] = float(t[j] + s * (t[i] - t[j]) - t[0])
-            m["surfacing_distance_m"] = float(math.hypot(ps[0] - tgt[0], ps[1] - tgt[1]))
+            ts = at[i] if tr.target_moves else tgt
+            m["surfacing_distance_m"] = float(math.hypot(ps[0] - ts[0], ps[1] - ts[1]))
         if tr.model == "3d":
             psi = tr.euler[:, 0]
-            los = np.arctan2(tgt[1] - pos[:, 1], tgt[0] - pos[:, 0])
+            los = np.arctan2(at[..., 1] - pos[:, 1], at[..., 0] - pos[:, 0])
             err = np.abs((los - psi + math.pi) % (2.0 * math.pi) - math.pi)
             ok = np.nonzero(err < math.radians(TURN_ERROR_DEG))[0]
             m["turn_time_s"] = float(t[ok[0]] - t[0]) if ok.size else None

@@ -407,6 +407,7 @@ class MissionResult:
     current_ne: NDArray[np.float64] | None = None  # m/s at each sample; None: still water
     #: (N, 3) m NED, the guidance's target after each sample (None: ``target_ned`` throughout)
     target_series: NDArray[np.float64] | None = None
+    target_moves: bool = False  # a target fixed in the water (metrics: to where it is)
 
 
 class Mission:
@@ -522,6 +523,7 @@ class Mission:
                 dtype=float).reshape(len(rows), 3),
             events=list(self.loop.guidance.events),
             target_ned=self.target_ned,
+            target_moves=isinstance(self.loop.guidance, WaterFrameGuidance),
             complete=complete,
             halt=halt,
         )

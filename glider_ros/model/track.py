@@ -51,6 +51,8 @@ class MissionTrack:
     events : guidance events (t s, kind, data)
     outcome, outcome_reason : how it ended (:mod:`glider_ros.model.outcome`)
     miss_distance : m, the guidance's closest sampled approach of a reached or missed pass
+    target_moves : the target drifts with the water (``current.target_drifts``): distances
+        are to where it is at each sample, not to its last position
     """
 
     model: str
@@ -67,6 +69,7 @@ class MissionTrack:
     outcome: Outcome = Outcome.NONE
     outcome_reason: OutcomeReason = OutcomeReason.NONE
     miss_distance: float = math.nan
+    target_moves: bool = False
 
     @property
     def target(self) -> Array | None:
@@ -125,7 +128,8 @@ def track_from_result(res: MissionResult) -> MissionTrack:
         model=res.model, t=res.t.copy(), pos_ned=pos, euler=euler, mode=res.mode.copy(),
         mission_state=state.copy(), target_ned=target, r_p=r_p, m_b=m_b,
         xi_d=xi_d.copy(), events=list(res.events), outcome=res.outcome,
-        outcome_reason=res.outcome_reason, miss_distance=res.miss_distance)
+        outcome_reason=res.outcome_reason, miss_distance=res.miss_distance,
+        target_moves=res.target_moves)
 
 
 def events_from_series(model: str, t: Array, mode: NDArray[np.int64],

@@ -9,6 +9,7 @@ once), and a second publisher on a topic the watch reads is reported by :meth:`f
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from typing import Any
@@ -258,6 +259,8 @@ class MissionWatch(Node):
         stopped, None if the guidance completed it)."""
         self._decode()
         end = self._complete_ns if self._complete_ns is not None else max(self._odom, default=0)
-        return track_from_messages(self.sc.info.model, list(self._odom.values()),
-                                   list(self._internal.values()), self._setpoints,
-                                   self._statuses, stop, end)
+        track = track_from_messages(self.sc.info.model, list(self._odom.values()),
+                                    list(self._internal.values()), self._setpoints,
+                                    self._statuses, stop, end)
+        cur = self.sc.current
+        return dataclasses.replace(track, target_moves=cur is not None and cur.target_drifts)
