@@ -104,6 +104,10 @@ def _check_og1(path: Path, tag: str, n_profiles: int) -> None:
             uri = var.attrs.get('vocabulary', 'none')
             assert uri.startswith('http://vocab.nerc.ac.uk/') and uri.endswith('/'), name
     assert 'SIMULATED' in ds.attrs['comment']
+    # the GPS fixes are at the surfacings only (not at the bottom turns between profiles)
+    t = ds['TIME'].values
+    for fix in ds['TIME_GPS'].values:
+        assert ds['PRES'].values[int(np.argmin(np.abs(t - fix)))] < 0.5, fix
     number = ds['PROFILE_NUMBER'].values
     inside = number[number > 0]
     assert np.all(np.diff(inside) >= 0) and inside.max() == n_profiles

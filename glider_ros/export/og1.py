@@ -18,6 +18,7 @@ from glider_ros.export.write import atomic_netcdf
 
 __all__ = ["write_og1"]
 
+SURFACE_DBAR = 0.5  # dbar: shallower than this the glider is at the surface (GPS fix)
 _QC_ATTRS = dict(flag_values=np.array([0, 1, 2, 3, 4, 5, 6, 7, 8, 9], dtype=np.int8),
                  flag_meanings="no_qc_performed good_data probably_good_data "
                  "bad_data_that_are_potentially_correctable bad_data value_changed "
@@ -50,11 +51,18 @@ def _var(nc: netCDF4.Dataset, name: str, dtype: str, dims: tuple[str, ...], fill
 
 
 def _gps(data: MissionData) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Times (s since 1970), latitudes, longitudes of the samples at the surface between
-    profiles (where a glider takes its GPS fixes): the last sample above 0.5 dbar before each
-    profile and after the last."""
-    idx = sorted({max(p.start - 1, 0) for p in data.profiles}
-                 | {min(data.profiles[-1].stop, len(data.time) - 1)})
+    """Times (s since 1970), latitudes, longitudes of the glider at the surface, where it
+    takes its GPS fixes: in each gap before, between and after the profiles, the shallowest
+    sample if it is above 0.5 dbar (a bottom turn between a descent and an ascent is no
+    surfacing)."""
+    pressure, n = data.ctd[:, 0], len(data.time)
+    edges = [0, *[b for p in data.profiles for b in (p.start, p.stop)], n]
+    idx = []
+    for a, b in zip(edges[::2], edges[1::2], strict=True):
+        lo, hi = max(a - 1, 0), min(b + 1, n)  # the profiles' end samples too
+        k = lo + int(np.argmin(pressure[lo:hi]))
+        if pressure[k] < SURFACE_DBAR and k not in idx:
+            idx.append(k)
     return data.time[idx], data.lat[idx], data.lon[idx]
 
 
