@@ -184,6 +184,9 @@ def test_goto_list_read() -> None:
     assert [next(route).index for _ in range(7)] == [0, 1, 2, 0, 1, 2, 0]
     three = parse_goto_list(goto_list_text(pts, legs=2), 'goto_l11.ma')
     assert [leg.index for leg in three.route(DATUM)] == [0, 1]
+    named = parse_goto_list(goto_list_text(pts).replace('\t# wpt 1', ' | Buoy 7  # wpt 1'),
+                            'goto_l12.ma')  # a '|' gives the waypoint its name
+    assert [w.name for w in named.waypoints] == ['wp0', 'Buoy 7', 'wp2']
 
 
 @pytest.mark.parametrize('change, message', [

@@ -38,7 +38,8 @@ _NEGATIVE = re.compile(r'^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$')
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``glider-target X Y Z``."""
-    ap = OneLineParser(prog='glider-target', description=__doc__.split('\n')[0])
+    summary = ' '.join(__doc__.split('\n\n')[0].split())  # the docstring's first paragraph
+    ap = OneLineParser(prog='glider-target', description=summary)
     ap._negative_number_matcher = _NEGATIVE
     ap.add_argument('x', type=finite, nargs='?', help='m (north in odom_ned, east in odom)')
     ap.add_argument('y', type=finite, nargs='?', help='m (east in odom_ned, north in odom)')

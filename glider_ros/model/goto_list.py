@@ -82,7 +82,8 @@ def parse_goto_list(text: str, source: str, base: str = DEFAULT_BASE) -> Mission
         unsupported or bad argument.
     """
     args: dict[str, float] = {}
-    rows: list[tuple[float, float]] = []
+    rows: list[tuple[float, float, str]] = []  # lat, lon (deg), the '|' name or ''
+
     section = None
     seen_behavior = False
     sections_done: set[str] = set()
@@ -130,7 +131,8 @@ def parse_goto_list(text: str, source: str, base: str = DEFAULT_BASE) -> Mission
                                         f"{v:g})")
             args[name] = v
         elif section == "waypoints":
-            cols = line.split("|", 1)[0].split()
+            body, _, label = line.partition("|")
+            cols = body.split()
             if len(cols) != 2 or not all(_NUMBER.match(c) for c in cols):
                 raise GliderConfigError(f"{where}: a waypoint is 'LON LAT' in DDDMM.mmm, got "
                                         f"{line!r}")
@@ -139,7 +141,7 @@ def parse_goto_list(text: str, source: str, base: str = DEFAULT_BASE) -> Mission
                 lat = ddmm_to_degrees(float(cols[1]), 90.0)
             except GliderConfigError as exc:
                 raise GliderConfigError(f"{where}: {exc}") from None
-            rows.append((lat, lon))
+            rows.append((lat, lon, label.strip()))
         else:
             raise GliderConfigError(f"{where}: outside <start:b_arg> and <start:waypoints>: "
                                     f"{line!r}")
@@ -159,7 +161,7 @@ def _integer(args: dict[str, float], name: str, default: int, source: str) -> in
     return int(v)
 
 
-def _mission(args: dict[str, float], rows: list[tuple[float, float]], source: str,
+def _mission(args: dict[str, float], rows: list[tuple[float, float, str]], source: str,
              base: str) -> MissionPlan:
     n = len(rows)
     if n == 0:
@@ -190,8 +192,8 @@ def _mission(args: dict[str, float], rows: list[tuple[float, float]], source: st
         raise GliderConfigError(f"{source}: b_arg initial_wpt: {initial} is not in "
                                 f"-2..{n - 1}")
     name = re.sub(r"\.ma$", "", source.replace("\\", "/").rsplit("/", 1)[-1])
-    waypoints = tuple(Waypoint(lat, lon, "wgs84", None, f"wp{i}")
-                      for i, (lat, lon) in enumerate(rows))
+    waypoints = tuple(Waypoint(lat, lon, "wgs84", None, label or f"wp{i}")
+                      for i, (lat, lon, label) in enumerate(rows))
     return MissionPlan(name, waypoints, dist, base, None, None,
                    loops=0 if legs_arg == -1 else 1,
                    legs=legs_arg if legs_arg > 0 else None, initial=initial)
