@@ -24,21 +24,40 @@ def fsync_dir(directory: str | os.PathLike[str]) -> None:
         os.close(fd)
 
 
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+#: mode of a finished file: what open() would have given it (mkstemp's is 0600)
+FILE_MODE = 0o666 & ~_umask()
+
+
 @contextlib.contextmanager
-def atomic_open(path: str | os.PathLike[str], mode: str = 'wb', **kwargs: Any
-                ) -> Iterator[IO[Any]]:
-    """Open a temporary file beside ``path`` for writing (``'wb'`` or ``'w'``); on a clean
-    exit fsync it and rename it to ``path``; on an exception remove it."""
+def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
+    """A temporary path beside ``path`` for a writer that opens files by name (NetCDF); on
+    a clean exit fsync it and rename it to ``path``; on an exception remove it."""
     path = Path(path)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f'.{path.name}.', suffix='.tmp')
+    os.close(fd)
     try:
-        with open(fd, mode, **kwargs) as stream:
-            yield stream
-            stream.flush()
+        yield Path(tmp)
+        with open(tmp, 'rb') as stream:
             os.fsync(stream.fileno())
+        os.chmod(tmp, FILE_MODE)
         os.replace(tmp, path)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
         raise
     fsync_dir(path.parent)
+
+
+@contextlib.contextmanager
+def atomic_open(path: str | os.PathLike[str], mode: str = 'wb', **kwargs: Any
+                ) -> Iterator[IO[Any]]:
+    """Open a temporary file beside ``path`` for writing (``'wb'`` or ``'w'``); on a clean
+    exit fsync it and rename it to ``path``; on an exception remove it."""
+    with atomic_path(path) as tmp, open(tmp, mode, **kwargs) as stream:
+        yield stream

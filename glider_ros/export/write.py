@@ -18,7 +18,7 @@ from pathlib import Path
 
 import netCDF4
 
-from glider_ros.atomic import fsync_dir
+from glider_ros.atomic import atomic_path, fsync_dir
 
 __all__ = ["OutputDirError", "atomic_netcdf", "export_into"]
 
@@ -33,22 +33,12 @@ class OutputDirError(ValueError):
 def atomic_netcdf(path: Path, fmt: str = "NETCDF4_CLASSIC") -> Iterator[netCDF4.Dataset]:
     """A NetCDF dataset (``fmt``, default NetCDF-4 classic) written beside ``path`` and
     renamed to it when closed cleanly (removed on an exception)."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.close(fd)
-    try:
+    with atomic_path(path) as tmp:
         nc = netCDF4.Dataset(tmp, "w", format=fmt, clobber=True)
         try:
             yield nc
         finally:
             nc.close()
-        with open(tmp, "rb") as stream:
-            os.fsync(stream.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
-    fsync_dir(path.parent)
 
 
 def _existing(out: Path) -> list[Path]:
