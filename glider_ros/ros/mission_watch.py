@@ -69,6 +69,11 @@ class MissionWatch(Node):
         super().__init__('mission_runner', namespace=namespace, **node)
         self.sc = sc
         self.recorder = recorder
+        #: the simulator's topics republished with its idle sample (publish_state)
+        self._heard = ('odom', 'internal_state', 'battery',
+                       *(('pressure', 'imu') if sc.navigation.onboard else ()),
+                       *(('water_current',) if sc.current is not None else ()),
+                       *(('ctd',) if sc.ctd is not None else ()))
         self.period_ns = round(sc.timing.control_period * 1e9)
         # serialized samples (raw subscriptions: the runner must keep up with lockstep)
         self._raw_odom: list[bytes] = []
@@ -81,6 +86,8 @@ class MissionWatch(Node):
         self.halted: str | None = None  # the simulator's reason once it stopped integrating
         #: the controller's word while it flies without guidance (its /diagnostics), or None
         self.guidance_lost: str | None = None
+        #: messages the recorder wrote per topic (its latest /diagnostics report)
+        self.recorder_counts: dict[str, int] = {}
         self.refused: dict[str, int] = {}  # why -> messages refused
         self._complete_ns: int | None = None
         self._state = MissionState.IDLE
@@ -136,6 +143,10 @@ class MissionWatch(Node):
                 lost = any(kv.key == 'guidance_lost' and kv.value == 'true'
                            for kv in status.values)
                 self.guidance_lost = status.message if lost else None
+            elif self.recorder is not None and status.name == f'{self.recorder}: bag':
+                self.recorder_counts = {kv.key[:-len(' messages')]: int(kv.value)
+                                        for kv in status.values
+                                        if kv.key.endswith(' messages') and kv.value.isdigit()}
 
     def _on_status(self, msg: GuidanceStatus) -> None:
         # a sample arrives only from a writer already discovered: with one publisher, it is
@@ -165,6 +176,12 @@ class MissionWatch(Node):
                           recorded=RECORDED_TOPICS + (NAV_TOPICS if onboard else ())
                           + (('ctd',) if self.sc.ctd is not None else ()),
                           navigator=onboard)
+        if self.recorder is not None:
+            # matched, not only discovered: the simulator republishes its idle sample, so a
+            # topic the recorder has written nothing of yet would lose the mission's start
+            for topic in self._heard:
+                if self.recorder_counts.get(self.resolve_topic_name(topic), 0) < 1:
+                    lacking.append(f'the recorder writing {topic}')
         if not self._raw_odom:
             lacking.append('a first odom sample')
         if self.status is None:
