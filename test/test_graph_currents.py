@@ -60,10 +60,12 @@ def test_cross_current_through_the_graph(ros_env: dict[str, str], tmp_path: Path
     from_bag = json.loads((analysis / 'metrics.json').read_text())
     assert abs(from_bag['cross_track_max_m'] - headless['cross_track_max_m']) < TOL_M
     assert from_bag['current_max_m_s'] == pytest.approx(0.1, abs=1e-9)
-    gap = abs(from_bag['drift_m'] - headless['drift_m'])
-    if gap >= 0.5:  # seen in 3 fresh-clone runs (1.8-6.2 m): open, in the issue note
-        pytest.xfail(f'known defect: the bag\'s water_current spans {gap / 0.1:.0f} s less '
-                     'than the mission (samples lost at its start or end)')
+    # the whole mission in the bag: the recorder closed it itself (not killed while it took
+    # its backlog), and the drift of the recorded current is headless's (a loaded machine
+    # lost the bag's last second: 1.8-6.2 m short, before the nodes waited for their
+    # samples to be acknowledged and the recorder got its own grace)
+    assert doc['exit_codes']['recorder'] == 0, (doc['exit_codes'], doc['notes'])
+    assert abs(from_bag['drift_m'] - headless['drift_m']) < TOL_M, doc['notes']
 
 
 def test_galilean_invariance_through_the_graph(ros_env: dict[str, str], tmp_path: Path) -> None:
@@ -84,6 +86,7 @@ def test_galilean_invariance_through_the_graph(ros_env: dict[str, str], tmp_path
     # runner, bag analysis and headless measure to where the drifting target is
     drifting = build_mission(sc).run().metrics
     from_bag = json.loads(next(tmp_path.glob('*/analysis/metrics.json')).read_text())
+    assert doc['exit_codes']['recorder'] == 0, (doc['exit_codes'], doc['notes'])
     for key in ('closest_approach_m', 'surfacing_distance_m'):
         assert abs(doc['metrics'][key] - drifting[key]) < 1e-6, key
         assert abs(from_bag[key] - drifting[key]) < 1e-6, key

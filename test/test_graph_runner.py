@@ -123,6 +123,24 @@ def test_nodes_die_with_the_process_that_started_them(tmp_path: Path) -> None:
         os.killpg(owner.pid, signal.SIGKILL) if owner.poll() is None else None
 
 
+def test_a_recorder_still_closing_its_bag_is_not_killed(tmp_path: Path) -> None:
+    """Graph.stop gives the node stopped last (the recorder) its own grace after SIGINT:
+    one that needs 3 s to write its backlog exits by itself (0), where the others' grace
+    (1 s, then SIGTERM and SIGKILL after 0.5 s each) would have killed it mid-write."""
+    slow = ('import signal, sys, time\n'
+            'signal.signal(signal.SIGINT, lambda *a: (time.sleep(3.0), sys.exit(0)))\n'
+            'signal.signal(signal.SIGTERM, signal.SIG_IGN)\n'
+            'print("up", flush=True)\n'
+            'time.sleep(600)\n')
+    with Graph({}, tmp_path) as g:
+        rec = g.start('recorder', [PYTHON, '-c', slow])
+        other = g.start('simulator', [PYTHON, '-c', 'import time; time.sleep(600)'])
+        rec.wait_for_output('up', 30.0)
+        codes = g.stop(grace=1.0)
+    assert codes == {'simulator': -signal.SIGINT, 'recorder': 0}, codes
+    assert not rec.alive() and not other.alive()
+
+
 def test_explain_shows_the_traceback_not_the_last_lines(tmp_path: Path) -> None:
     code = ('import sys\nprint("starting")\nsys.stderr.write("[ERROR] [1.0] [x]: bad\\n")\n'
             'def f():\n    raise ValueError("the cause")\nf()\n')
@@ -185,6 +203,44 @@ def test_watch_refuses_unknown_enum_values(ros_env: dict[str, str]) -> None:
         assert sum(watch.refused.values()) == 2
         assert watch.mission_state.name == 'COMPLETE' and watch.status.mission_state == 3
         watch.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)
+
+
+def test_a_stopping_node_waits_until_its_samples_are_acknowledged(
+        ros_env: dict[str, str], node_process: Callable[..., object]) -> None:
+    """deliver_published (what every node runs before destroying its writers): with its
+    only reader stopped (SIGSTOP: nothing acknowledged), the reliable topic is reported late
+    after the timeout; once the reader runs again, everything is acknowledged."""
+    from std_msgs.msg import String
+
+    from glider_ros.ros.node_params import deliver_published
+
+    reader_script = ('import rclpy, sys\n'
+                     'from std_msgs.msg import String\n'
+                     'from glider_ros.ros import qos\n'
+                     'rclpy.init()\n'
+                     'n = rclpy.create_node("reader")\n'
+                     'n.create_subscription(String, "/acked", lambda m: None, qos.STATE)\n'
+                     'print("up", flush=True)\n'
+                     'rclpy.spin(n)\n')
+    reader = node_process([PYTHON, '-c', reader_script], name='reader')
+    reader.wait_for_output('up', UP_S)
+    context = Context()
+    rclpy.init(context=context, domain_id=int(ros_env['ROS_DOMAIN_ID']))
+    try:
+        node = rclpy.create_node('writer', context=context)
+        pub = node.create_publisher(String, '/acked', qos.STATE)
+        wait_for(lambda: pub.get_subscription_count() == 1, UP_S, 'the reader to match')
+        os.kill(reader.pid, signal.SIGSTOP)
+        try:
+            for i in range(20):
+                pub.publish(String(data=str(i)))
+            assert deliver_published([node], timeout=0.5) == ['/acked']
+        finally:
+            os.kill(reader.pid, signal.SIGCONT)
+        assert deliver_published([node], timeout=20.0) == []
+        node.destroy_node()
     finally:
         rclpy.try_shutdown(context=context)
 

@@ -193,6 +193,22 @@ def bag_losses(bag: Path) -> dict[str, int] | None:
     return {topic: int(n) for topic, n in pairs}
 
 
+def bag_short_of(bag: Path, namespace: str, samples: int) -> str | None:
+    """What is missing when the bag's metadata counts fewer ``odom`` messages than the
+    ``samples`` the runner received (None: none missing, or no metadata to say)."""
+    from glider_ros.bag import reader
+
+    topic = f'{namespace.rstrip("/")}/odom'
+    try:
+        counts = {t.name: t.message_count for t in reader.summary(bag).topics}
+    except Exception:
+        return None
+    n = counts.get(topic, 0)
+    if n >= samples:
+        return None
+    return f'the bag holds {n} of the {samples} {topic} samples the runner received'
+
+
 class _Progress:
     """One refreshing status line on a terminal (nothing when not a tty)."""
 
@@ -392,6 +408,10 @@ def run(sc: Scenario, *, lockstep: bool, rtf: float, namespace: str, record: boo
     if stopped_by == 'recorder_lost' and bag is not None:
         notes.append(recover_bag(bag))
         say(notes[-1])
+    elif codes.get('recorder', 0) != 0 and bag is not None:  # it did not finish the bag
+        notes.append(f'the recorder {graph["recorder"].exit_text()} while closing the bag; '
+                     + recover_bag(bag))
+        say(notes[-1])
     lost = bag_losses(bag) if 'recorder' in graph else None
     if lost:
         notes.append(f'the recorder lost {sum(lost.values())} message(s): ' + ', '.join(
@@ -404,6 +424,10 @@ def run(sc: Scenario, *, lockstep: bool, rtf: float, namespace: str, record: boo
         stop = OutcomeReason.GUIDANCE_LOST
         reason = f'{reason} (controller: {watch.guidance_lost})'
     res = watch.track(stop)
+    short = bag_short_of(bag, namespace, len(res.t)) if 'recorder' in graph else None
+    if short:
+        notes.append(short)
+        say(short)
     g = sc.guidance
     metrics = mission_metrics(res, (g.d_min, g.d_max), g.surface_depth)
     if len(res.t):  # the energy account of the samples flown (the simulator's battery)

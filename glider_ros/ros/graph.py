@@ -34,6 +34,8 @@ from glider_ros.model.scenario import Scenario
 _PR_SET_PDEATHSIG = 1
 _LIBC = ctypes.CDLL(None, use_errno=True) if sys.platform.startswith('linux') else None
 #: log lines that say why a node stopped (rclpy logger levels, Python tracebacks, refusals)
+#: s a node stopped last (the recorder) has after SIGINT to finish before SIGTERM
+LAST_GRACE_S = 60.0
 _EXPLAINS = re.compile(r'\[(ERROR|FATAL|WARN)\]|Error|refusing|error:')
 
 
@@ -223,15 +225,20 @@ class Graph:
                 with contextlib.suppress(ProcessLookupError, PermissionError):
                     os.killpg(node.pid, sig)
 
-    def stop(self, grace: float = 5.0) -> dict[str, int]:
+    def stop(self, grace: float = 5.0, last_grace: float = LAST_GRACE_S) -> dict[str, int]:
         """Stop every node: SIGINT to all but ``stop_last`` at once (none then reports the
-        others' exit), then to ``stop_last``; SIGTERM and SIGKILL after ``grace`` s each.
-        Returns (and keeps in :attr:`exit_codes`) each node's exit code."""
+        others' exit), then to ``stop_last``; SIGTERM and SIGKILL after ``grace`` s each
+        (``stop_last`` first gets ``last_grace`` s: a recorder still writing a backlog must not
+        be killed before its bag is complete). Returns (and keeps in :attr:`exit_codes`) each
+        node's exit code."""
         first = [n for n in self.nodes if n not in self.stop_last]
-        for group in (first, [n for n in self.stop_last if n in self.nodes]):
+        last = [n for n in self.stop_last if n in self.nodes]
+        for group, wait in ((first, 0.0), (last, last_grace)):
             self.signal(signal.SIGINT, group)
             for name in group:
                 if name not in self.exit_codes:
+                    with contextlib.suppress(subprocess.TimeoutExpired):
+                        self.nodes[name].proc.wait(wait)
                     self.exit_codes[name] = self.nodes[name].stop(grace)
         return dict(self.exit_codes)
 

@@ -30,13 +30,14 @@ from typing import IO, Any
 import rclpy
 import yaml
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.duration import Duration
 from rclpy.exceptions import InvalidParameterValueException, ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import QoSProfile
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from rclpy.subscription import Subscription
 from rclpy.utilities import remove_ros_args
@@ -315,6 +316,32 @@ def init_ros(args: Sequence[str], **kwargs: Any) -> None:
     _quiet_rcl(lambda: rclpy.init(args=list(args), **kwargs))
 
 
+#: s a stopping node waits at most for its subscribers to acknowledge what it published
+DELIVERY_TIMEOUT = 2.0
+
+
+def deliver_published(nodes: Sequence[Node], timeout: float = DELIVERY_TIMEOUT) -> list[str]:
+    """Wait (at most ``timeout`` s in all) until every matched reader of each reliable
+    publisher of ``nodes`` has acknowledged its samples; return the topics still unacknowledged.
+
+    A writer destroyed with samples in flight takes them with it: the recorder, which takes
+    the graph's last messages after the other nodes stopped, would lose the end of a mission
+    on a loaded machine.
+    """
+    deadline = time.monotonic() + timeout
+    late = []
+    for node in nodes:
+        for pub in node.publishers:
+            if pub.qos_profile.reliability != ReliabilityPolicy.RELIABLE:
+                continue
+            left = max(deadline - time.monotonic(), 0.0)
+            with contextlib.suppress(RuntimeError):  # RCLError, InvalidHandle: gone
+                if pub.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9))):
+                    continue
+            late.append(pub.topic_name)
+    return late
+
+
 def run_node(factory: Callable[[], Node], prog: str, args: list[str] | None = None) -> int:
     """The Jazzy main() idiom for one node: :func:`run_nodes` with ``[factory]``."""
     return run_nodes([factory], prog, args)
@@ -376,6 +403,10 @@ def run_nodes(factories: Sequence[Callable[[], Node]], prog: str,
             if close is not None:
                 close()
         executor.shutdown()
+        late = deliver_published(nodes)
+        if late and nodes:
+            nodes[0].get_logger().warning('stopping before every subscriber acknowledged '
+                                          + ', '.join(sorted(set(late))))
         for node in nodes:
             node.destroy_node()
         rclpy.try_shutdown()
