@@ -21,16 +21,24 @@ MISSION = [sys.executable, '-m', 'glider_ros.cli.mission']
 TOL_M = 0.05
 
 
-def test_cross_current_through_the_graph(ros_env: dict[str, str], tmp_path: Path) -> None:
-    sc = load_scenario('cross_current_3d')
-    mission = build_mission(sc)
-    headless = mission.run().metrics
-    out = subprocess.run([*MISSION, 'cross_current_3d', '--json', '--runs', str(tmp_path),
+def fly(ros_env: dict[str, str], runs: Path, scenario: str) -> dict:
+    """glider-mission ``scenario`` recorded into ``runs``: its summary, once it completed
+    with a bag the recorder closed itself."""
+    out = subprocess.run([*MISSION, scenario, '--json', '--runs', str(runs),
                           '--wall-limit', '600'],
                          env=ros_env, capture_output=True, text=True, timeout=700)
     assert out.returncode == 0, out.stderr
     doc = json.loads(out.stdout)
     assert doc['stopped_by'] == 'complete'
+    assert doc['exit_codes']['recorder'] == 0, (doc['exit_codes'], doc['notes'])
+    return doc
+
+
+def test_cross_current_through_the_graph(ros_env: dict[str, str], tmp_path: Path) -> None:
+    sc = load_scenario('cross_current_3d')
+    mission = build_mission(sc)
+    headless = mission.run().metrics
+    doc = fly(ros_env, tmp_path, 'cross_current_3d')
     graph = doc['metrics']
     for key in ('closest_approach_point_ned', 'surfacing_point_ned'):
         np.testing.assert_allclose(graph[key], headless[key], atol=TOL_M, err_msg=key)
@@ -60,11 +68,9 @@ def test_cross_current_through_the_graph(ros_env: dict[str, str], tmp_path: Path
     from_bag = json.loads((analysis / 'metrics.json').read_text())
     assert abs(from_bag['cross_track_max_m'] - headless['cross_track_max_m']) < TOL_M
     assert from_bag['current_max_m_s'] == pytest.approx(0.1, abs=1e-9)
-    # the whole mission in the bag: the recorder closed it itself (not killed while it took
-    # its backlog), and the drift of the recorded current is headless's (a loaded machine
-    # lost the bag's last second: 1.8-6.2 m short, before the nodes waited for their
-    # samples to be acknowledged and the recorder got its own grace)
-    assert doc['exit_codes']['recorder'] == 0, (doc['exit_codes'], doc['notes'])
+    # the whole mission in the bag: the drift of the recorded current is headless's (a
+    # loaded machine lost the bag's last second: 1.8-6.2 m short, before the nodes waited
+    # for their samples to be acknowledged and the recorder got its own grace)
     assert abs(from_bag['drift_m'] - headless['drift_m']) < TOL_M, doc['notes']
 
 
@@ -77,16 +83,10 @@ def test_galilean_invariance_through_the_graph(ros_env: dict[str, str], tmp_path
     cur = sc.current
     assert cur is not None and cur.target_drifts
     still = build_mission(load_scenario('aligned_3d')).run()
-    out = subprocess.run([*MISSION, 'drifting_target_3d', '--json', '--runs', str(tmp_path),
-                          '--wall-limit', '600'],
-                         env=ros_env, capture_output=True, text=True, timeout=700)
-    assert out.returncode == 0, out.stderr
-    doc = json.loads(out.stdout)
-    assert doc['stopped_by'] == 'complete'
+    doc = fly(ros_env, tmp_path, 'drifting_target_3d')
     # runner, bag analysis and headless measure to where the drifting target is
     drifting = build_mission(sc).run().metrics
     from_bag = json.loads(next(tmp_path.glob('*/analysis/metrics.json')).read_text())
-    assert doc['exit_codes']['recorder'] == 0, (doc['exit_codes'], doc['notes'])
     for key in ('closest_approach_m', 'surfacing_distance_m'):
         assert abs(doc['metrics'][key] - drifting[key]) < 1e-6, key
         assert abs(from_bag[key] - drifting[key]) < 1e-6, key

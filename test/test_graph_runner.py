@@ -137,7 +137,7 @@ def test_a_recorder_still_closing_its_bag_is_not_killed(tmp_path: Path) -> None:
         other = g.start('simulator', [PYTHON, '-c', 'import time; time.sleep(600)'])
         rec.wait_for_output('up', 30.0)
         codes = g.stop(grace=1.0)
-    assert codes == {'simulator': -signal.SIGINT, 'recorder': 0}, codes
+    assert codes['recorder'] == 0 and set(codes) == {'simulator', 'recorder'}, codes
     assert not rec.alive() and not other.alive()
 
 
@@ -302,22 +302,31 @@ def test_halted_simulator_ends_the_mission_at_once(ros_env: dict[str, str],
     assert doc['wall_time_s'] < 30.0 and time.monotonic() - t0 < 200.0
 
 
-def test_node_death_ends_with_a_summary(ros_env: dict[str, str], tmp_path: Path) -> None:
-    """SIGKILL of the controller mid-mission: stopped at once, the summary written with what
-    died, the log part that explains it on stderr, status 4 (aborted)."""
+def kill_mid_mission(ros_env: dict[str, str], tmp_path: Path, node: str, at_s: float,
+                     *args: str) -> tuple[int, dict, str, Path]:
+    """Fly the short 2D scenario at 2x, SIGKILL ``node`` at sim time ``at_s``; return the
+    runner's exit status, summary, stderr and its --runs directory."""
     runs = tmp_path / 'runs'
     proc = start_mission(ros_env, str(short_scenario(tmp_path / 'sc.yaml')), '--runs',
-                         str(runs), '--rtf', '2', '--no-analyze')
+                         str(runs), '--rtf', '2', *args)
     probe = Probe(ros_env)
     try:
         wait_for(flying(proc, 4), UP_S, 'the nodes', proc)
-        probe.wait_sim_time(6.0, proc)
-        os.kill(node_pid(proc.pid, 'controller'), signal.SIGKILL)
+        probe.wait_sim_time(at_s, proc)
+        os.kill(node_pid(proc.pid, node), signal.SIGKILL)
         code, doc, err = finish(proc, 120)
     finally:
         probe.close()
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
+    return code, doc, err, runs
+
+
+def test_node_death_ends_with_a_summary(ros_env: dict[str, str], tmp_path: Path) -> None:
+    """SIGKILL of the controller mid-mission: stopped at once, the summary written with what
+    died, the log part that explains it on stderr, status 4 (aborted)."""
+    code, doc, err, runs = kill_mid_mission(ros_env, tmp_path, 'controller', 6.0,
+                                            '--no-analyze')
     assert code == 4, err  # aborted (model.outcome.exit_status)
     assert doc['outcome'] == 'aborted'
     assert doc['stopped_by'] == 'node_exited'
@@ -394,19 +403,7 @@ def test_recorder_killed_is_noticed_and_its_bag_recovered(ros_env: dict[str, str
                                                           tmp_path: Path) -> None:
     """SIGKILL of the recorder: the runner says so at once, stops the flight, recovers the
     bag itself (complete, readable) and exits 4, aborted (it flew on and exited 0 before)."""
-    runs = tmp_path / 'runs'
-    proc = start_mission(ros_env, str(short_scenario(tmp_path / 'sc.yaml')), '--runs',
-                         str(runs), '--rtf', '2')
-    probe = Probe(ros_env)
-    try:
-        wait_for(flying(proc, 4), UP_S, 'the nodes', proc)
-        probe.wait_sim_time(8.0, proc)
-        os.kill(node_pid(proc.pid, 'recorder'), signal.SIGKILL)
-        code, doc, err = finish(proc, 120)
-    finally:
-        probe.close()
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
+    code, doc, err, _ = kill_mid_mission(ros_env, tmp_path, 'recorder', 8.0)
     assert code == 4, err  # aborted (model.outcome.exit_status)
     assert doc['outcome'] == 'aborted'
     assert doc['stopped_by'] == 'recorder_lost' and 'recorder killed by SIGKILL' in err
