@@ -3,84 +3,39 @@ the headless metrics (frames, closest approach, surfacing, depth overshoot) with
 issue's 0.05 m, with the depth bounds and model taken from the bag's custom_data and the
 target from the guidance status: the same metric set (issue 10 item 12: turn, cylinder entry,
 target reached, outcome ...) from the one metrics function over the one mission track (issue
-11 item 2), plus the bag's extras."""
+11 item 2), plus the bag's extras. crosscurrent_short_3d (surfacings for a fix, a second turn
+cut short by the cylinder) gave a 2 m top overshoot and the turn complete at 2499 s from the
+bag, 0.178 m and 947 s headless: the bag's events now come from the statuses' events."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 import pytest
-from builtin_interfaces.msg import Time
-from glider_msgs.msg import GlideSetpoint, GuidanceStatus
-from rclpy.qos import QoSProfile
-from rclpy.serialization import serialize_message
-from std_msgs.msg import Header
+from model_fixtures import scenario_run
 
-from glider_ros.bag.analysis import energy_custom_data, load_series, mission_metrics
-from glider_ros.bag.qos import qos_to_dict
-from glider_ros.bag.writer import BagWriter
+from glider_ros.bag.analysis import load_series, mission_metrics
+from glider_ros.bag.headless_bag import write_headless_bag
 from glider_ros.model.scenario import load_scenario
-from glider_ros.model.simulate import build_mission
-from glider_ros.ros.conversions import (
-    internal_state_from_state,
-    ned_to_enu,
-    odometry_from_state,
-    planar_to_3d,
-)
 
-NS = 1_000_000_000
 BAG_EXTRAS = {'dives', 'ballast_pumped_kg', 'mass_travel_m', 'scenario'}
+#: the navigator's figures: from its topics, which a headless bag does not carry
+NAVIGATION = {'navigation', 'surfacings_for_fix', 'dr_error_at_surfacing_m',
+              'current_estimates_ned', 'current_truth_dive_mean_ned',
+              'current_estimate_error_m_s'}
 
 
-def _stamp(t: float) -> Time:
-    ns = round(t * NS)
-    return Time(sec=ns // NS, nanosec=ns % NS)
-
-
-@pytest.mark.parametrize('scenario', ['target_700_100_2d', 'aligned_3d', 'switch_2d'])
+@pytest.mark.parametrize('scenario', ['target_700_100_2d', 'aligned_3d', 'switch_2d',
+                                      'crosscurrent_short_3d'])
 def test_bag_metrics_match_headless(tmp_path: Path, scenario: str) -> None:
     sc = load_scenario(scenario)
-    res = build_mission(sc).run()
+    res = scenario_run(scenario)
     assert res.metrics['outcome'] in ('reached', 'finished')
-    bag = tmp_path / scenario
-    qos = [qos_to_dict(QoSProfile(depth=10))]
-    g = sc.guidance
-    every = round(sc.timing.guidance_period / sc.timing.control_period)
-    custom = {'d_min': str(g.d_min), 'd_max': str(g.d_max),
-              'surface_depth': str(g.surface_depth), 'model': res.model, 'scenario': scenario,
-              **energy_custom_data(sc.energy, sc.vehicle.g)}
-    with BagWriter(bag, custom_data=custom) as w:
-        odom = w.add_topic('/glider/odom', 'nav_msgs/msg/Odometry', qos)
-        internal = w.add_topic('/glider/internal_state', 'glider_msgs/msg/InternalState', qos)
-        setpoint = w.add_topic('/glider/setpoint', 'glider_msgs/msg/GlideSetpoint', qos)
-        status = w.add_topic('/glider/guidance_status', 'glider_msgs/msg/GuidanceStatus', qos)
-        for k, t in enumerate(res.t):
-            x3 = planar_to_3d(res.x[k]) if res.model == 'planar' else res.x[k]
-            stamp, log = _stamp(float(t)), 1_700_000_000 * NS + k * 1000
-            w.write(odom, serialize_message(odometry_from_state(
-                x3, stamp, 'odom', 'base_link')), log)
-            w.write(internal, serialize_message(internal_state_from_state(
-                x3, sc.vehicle, float(res.u4[k]), stamp)), log + 1)
-            if k % every:
-                continue  # set-points and status come at the guidance rate
-            w.write(setpoint, serialize_message(GlideSetpoint(
-                header=Header(stamp=stamp), mode=int(res.mode[k]), xi_d=float(res.xi_d[k]))),
-                log + 2)
-            state = int(res.mission_state[k])
-            st = GuidanceStatus(mode=int(res.mode[k]), mission_state=state)
-            if state >= GuidanceStatus.STATE_SURFACING:  # decided at the end of the transit
-                st.outcome, st.outcome_reason = int(res.outcome), int(res.outcome_reason)
-                st.miss_distance = res.miss_distance
-            st.header.stamp = stamp
-            if res.target_ned is not None:
-                st.target.header.frame_id = 'odom'
-                st.target.point.x, st.target.point.y, st.target.point.z = ned_to_enu(
-                    res.target_ned)
-            w.write(status, serialize_message(st), log + 3)
+    bag = write_headless_bag(tmp_path / scenario, sc, res)
     ours = mission_metrics(load_series(bag))  # bounds, surface depth, model: custom_data
     ref = res.metrics
     assert ours['scenario'] == scenario
-    assert set(ours) == set(ref) | BAG_EXTRAS
+    assert set(ours) == (set(ref) - NAVIGATION) | BAG_EXTRAS
     for key in ('max_depth_m', 'depth_overshoot_m', 'depth_overshoot_top_m',
                 'depth_overshoot_bottom_m', 'closest_approach_m', 'surfacing_distance_m',
                 'closest_approach_point_ned', 'surfacing_point_ned'):

@@ -15,6 +15,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from glider_ros.bag.reader import iter_decoded
 from glider_ros.model.scenario import config_dir, load_scenario
@@ -107,6 +108,17 @@ def test_graph_flies_the_estimate_as_headless_with_noise_on(ros_env: dict[str, s
     assert from_bag['surfacings_for_fix'] == headless['surfacings_for_fix'] == len(est)
     assert from_bag['gps_fixes'] == len(fixes)
     assert 0.0 < from_bag['nav_error_end_m'] <= from_bag['nav_error_max_m']
+    # the runner's own summary: the same navigation and current figures (they were missing)
+    # and the same event figures as headless and the bag (the surface after a fix counted as
+    # a top overshoot of d_min, the turn's end taken after the last turn)
+    for key in ('current_estimates_ned', 'current_truth_dive_mean_ned',
+                'current_estimate_error_m_s', 'dr_error_at_surfacing_m', 'drift_m'):
+        np.testing.assert_allclose(graph[key], headless[key], atol=1e-3, err_msg=key)
+    assert graph['navigation'] == from_bag['navigation'] == headless['navigation'] == 'estimate'
+    assert graph['surfacings_for_fix'] == headless['surfacings_for_fix']
+    for key in ('depth_overshoot_top_m', 'turn_complete_time_s', 'mission_time_s'):
+        for doc_ in (graph, from_bag):
+            assert doc_[key] == pytest.approx(headless[key], abs=1e-6), key
 
 
 def test_graph_refuses_navigation_without_a_datum(ros_env: dict[str, str],

@@ -9,6 +9,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from glider_ros.model.geo import DatumConfig, ned_to_geodetic
@@ -242,6 +243,40 @@ def test_square_mission_every_waypoint_within_its_radius() -> None:
     spiral = res.t[res.mode == GlideMode.SPIRAL_UP]
     assert spiral.min() >= rows[-1]['reached_time_s'] - 1e-9
     assert res.metrics['depth_overshoot_m'] <= 1.0
+    # mission-level figures: the energy per km made good along the route (through the
+    # legs' ends: 3.81 km, 1.13 Wh/km), not start to end (0.055 km, 78.8 Wh/km); the start
+    # heading to the first waypoint (0 deg), not to the last (133.8 deg)
+    energy = res.metrics['energy']
+    assert 3.7 < energy['made_good_km'] < 4.1 and energy['wh_per_km'] < 2.0
+    assert res.metrics['initial_heading_error_deg'] < 5.0
+    assert res.metrics['closest_approach_m'] == pytest.approx(rows[-1]['closest_approach_m'])
+
+
+def test_closest_approach_is_on_the_last_leg() -> None:
+    """A mission back to its start (D = the start): the closest approach to D is the one of
+    its last leg, not the start itself (it was 0 m)."""
+    from glider_ros.model.metrics import mission_metrics
+    from glider_ros.model.track import MissionTrack
+
+    n = 5
+    pos = np.array([[0.0, 0.0, 0.0], [500.0, 0.0, 50.0], [1000.0, 0.0, 0.0],
+                    [500.0, 0.0, 50.0], [30.0, 0.0, 0.0]])
+    target = np.array([[1000.0, 0.0, 0.0]] * 2 + [[0.0, 0.0, 0.0]] * 3)
+    tr = MissionTrack(model='3d', t=np.arange(n) * 100.0, pos_ned=pos,
+                      euler=np.zeros((n, 3)), mode=np.full(n, int(GlideMode.DOWN)),
+                      mission_state=np.ones(n, dtype=np.int64), target_ned=target,
+                      r_p=np.zeros((n, 3)), m_b=np.zeros(n), xi_d=np.zeros(n))
+    m = mission_metrics(tr, None)
+    assert m['closest_approach_m'] == pytest.approx(30.0)
+    assert m['closest_approach_time_s'] == pytest.approx(400.0)
+
+
+def test_the_mission_describes_itself() -> None:
+    """The summaries describe the mission, not its base scenario."""
+    plan = load_mission(SQUARE)
+    sc = apply_mission(load_scenario(plan.base), plan)
+    assert sc.info.description == plan.description
+    assert plan.description.startswith('Four waypoints on a 1 km square')
 
 
 def test_one_waypoint_mission_is_the_single_target(tmp_path: Path) -> None:

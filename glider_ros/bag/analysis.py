@@ -42,12 +42,18 @@ from glider_ros.bag import reader
 from glider_ros.model import metrics
 from glider_ros.model.current_metrics import current_metrics
 from glider_ros.model.energy import EnergyConfig, energy_metrics
-from glider_ros.model.guidance import GlideMode, MissionState
-from glider_ros.model.navigation import current_estimate_metrics
+from glider_ros.model.guidance import GlideMode, GuidanceEvent, MissionState
+from glider_ros.model.navigation import CurrentEstimate
+from glider_ros.model.navigation import navigation_metrics as model_navigation_metrics
 from glider_ros.model.outcome import Outcome, OutcomeReason
 from glider_ros.model.params import GliderConfigError, section_to_dataclass
 from glider_ros.model.track import MissionTrack, events_from_series
-from glider_ros.model.waypoint_metrics import leg_rows, legs_from_text, waypoint_metrics
+from glider_ros.model.waypoint_metrics import (
+    leg_ends,
+    leg_rows,
+    legs_from_text,
+    waypoint_metrics,
+)
 
 ODOMETRY = 'nav_msgs/msg/Odometry'
 INTERNAL_STATE = 'glider_msgs/msg/InternalState'
@@ -101,6 +107,9 @@ class MissionSeries:
     target_ned: Array | None = None
     #: (len(t_state), 3) m NED: the target of each status (NaN before the first one)
     status_target: Array = field(default_factory=lambda: np.zeros((0, 3)))
+    #: (time, kind) of each event the statuses report (GuidanceStatus events); None: a bag
+    #: whose statuses carry no events field
+    status_events: list[tuple[float, str]] | None = None
     custom_data: dict[str, str] = field(default_factory=dict)
     #: the true water velocity at the glider (north, east m/s; topic water_current), if any
     t_current: Array = field(default_factory=lambda: np.zeros(0))
@@ -202,9 +211,11 @@ def _read_setpoint(data: bytes) -> tuple[int, int, tuple[float, ...]]:
     return stamp, mode, values if held else (*values[:5], math.nan)
 
 
-def _read_status(data: bytes) -> tuple[int, int, str, tuple[float, ...], tuple[int, int, float]]:
-    """Stamp (ns), mission_state, target frame_id, target point and (outcome, reason, miss
-    distance); a status recorded before the outcome fields has (0, 0, NaN)."""
+def _read_status(data: bytes) -> tuple[int, int, str, tuple[float, ...],
+                                       tuple[int, int, float], list[str] | None]:
+    """Stamp (ns), mission_state, target frame_id, target point, (outcome, reason, miss
+    distance) and the kinds of the step's events; a status recorded before the outcome
+    fields has (0, 0, NaN), one recorded before the events field None."""
     c = reader.CdrReader(data)
     stamp, _ = c.header()
     state = c.uint8()
@@ -214,9 +225,13 @@ def _read_status(data: bytes) -> tuple[int, int, str, tuple[float, ...], tuple[i
     point = c.float64s(3)
     c.string()       # message
     outcome: tuple[int, int, float] = (0, 0, math.nan)
+    events = None
     if len(c.data) - c.pos >= 2:
         outcome = (c.uint8(), c.uint8(), c.float64s(1)[0])
-    return stamp, state, frame, point, outcome
+        if len(c.data) - c.pos >= 8 + 4:  # crab_angle, then the events (a sequence)
+            c.float64s(1)
+            events = [c.string() for _ in range(c.uint32())]
+    return stamp, state, frame, point, outcome, events
 
 
 def _read_water_current(data: bytes) -> tuple[int, tuple[float, float]]:
@@ -366,7 +381,10 @@ def load_series(bag: str | os.PathLike[str]) -> MissionSeries:
     t_complete = None
     t_status = rel(times(st_rows, status))
     status_target = np.full((len(st_rows), 3), np.nan)
-    for i, ((_, state, frame, point, _), t) in enumerate(zip(st_rows, t_status, strict=True)):
+    reported = None if not st_rows or st_rows[0][5] is None else [
+        (float(t), kind) for row, t in zip(st_rows, t_status, strict=True) for kind in row[5]]
+    for i, ((_, state, frame, point, _, _), t) in enumerate(zip(st_rows, t_status,
+                                                                strict=True)):
         if frame:
             target = target_to_ned(point, frame)
         if target is not None:
@@ -386,7 +404,7 @@ def load_series(bag: str | os.PathLike[str]) -> MissionSeries:
         outcome=_enum(Outcome, outcome), outcome_reason=_enum(OutcomeReason, reason),
         miss_distance=float(miss),
         t_complete=None if t_complete is None else float(t_complete),
-        target_ned=target, status_target=status_target,
+        target_ned=target, status_target=status_target, status_events=reported,
         custom_data=reader.summary(bag).custom_data,
         t_current=rel(times(cur_rows, water)),
         current_ne=np.asarray([r[1] for r in cur_rows], dtype=float).reshape(-1, 2),
@@ -453,7 +471,9 @@ def series_track(s: MissionSeries) -> MissionTrack:
     elif s.target_ned is not None:
         target[:] = s.target_ned
     schedule = s.target_ned is None
-    events = events_from_series(model, s.t, mode, state, xi_d, s.outcome, schedule)
+    reported = None if s.status_events is None else [GuidanceEvent(t, kind)
+                                                      for t, kind in s.status_events]
+    events = events_from_series(model, s.t, mode, state, xi_d, s.outcome, schedule, reported)
     return MissionTrack(model=model, t=s.t, pos_ned=s.pos_ned, euler=s.euler, mode=mode,
                         mission_state=state, target_ned=target, r_p=r_p, m_b=m_b, xi_d=xi_d,
                         events=events, outcome=s.outcome, outcome_reason=s.outcome_reason,
@@ -473,13 +493,15 @@ def mission_metrics(s: MissionSeries, surface_depth: float | None = None,
     m['mass_travel_m'] = float(np.linalg.norm(np.diff(s.r_p, axis=0), axis=1).sum())
     if 'scenario' in s.custom_data:
         m['scenario'] = s.custom_data['scenario']
+    via = None
     if 'waypoints' in s.custom_data:  # a waypoint mission: per-waypoint figures
         track = series_track(s)
         legs = legs_from_text(s.custom_data['waypoints'], len(leg_rows(track)))
         m['waypoints'] = waypoint_metrics(track, legs)
+        via = leg_ends(track)
         if len(s.t_feedback):
             m['action'] = action_metrics(s, m['waypoints'])
-    energy = bag_energy(s, surface_depth, bounds or depth_bounds(s))
+    energy = bag_energy(s, surface_depth, bounds or depth_bounds(s), via)
     if energy is not None:
         m['energy'] = energy
     # the mission ends at its first COMPLETE status, as headless: the graph may step a few
@@ -520,21 +542,18 @@ def action_metrics(s: MissionSeries, rows: list[dict[str, Any]]) -> dict[str, An
 
 def navigation_metrics(s: MissionSeries) -> dict[str, Any]:
     """With the navigator's topics in the bag: the metrics of the headless loop
-    (:meth:`glider_ros.model.navigation.Onboard.metrics`: DR error at each surfacing, the
-    current estimates, the true current over each dive and the estimates' errors) and the
+    (:func:`glider_ros.model.navigation.navigation_metrics`: the source the bag's
+    ``custom_data`` ``navigation`` names, DR error at each surfacing, the current
+    estimates, the true current over each dive and the estimates' errors) and the
     bag's ``gps_fixes``, ``nav_error_max_m`` / ``nav_error_end_m`` (horizontal estimate −
     truth at the estimate's samples) and ``nav_sigma_max_m``."""
     if not len(s.t_nav):
         return {}
-    est = s.estimates
     truth = (s.t_current, s.current_ne) if len(s.t_current) > 1 else (None, None)
-    out: dict[str, Any] = {
-        'surfacings_for_fix': len(est),
-        'dr_error_at_surfacing_m': np.hypot(est[:, 4], est[:, 5]).tolist(),
-        'current_estimates_ned': est[:, 1:3].tolist(),
-        **current_estimate_metrics([tuple(e[:4]) for e in est], *truth),
-        'gps_fixes': len(s.t_fix),
-    }
+    estimates = [CurrentEstimate(t, n, e, dive, (r_n, r_e))
+                 for t, n, e, dive, r_n, r_e in s.estimates.tolist()]
+    out = model_navigation_metrics(s.custom_data.get('navigation'), estimates, *truth)
+    out['gps_fixes'] = len(s.t_fix)
     true_ne = np.column_stack([np.interp(s.t_nav, s.t, s.pos_ned[:, i]) for i in range(2)])
     err = np.hypot(*(s.nav_pos_ned[:, 0:2] - true_ne).T)
     out.update(nav_error_max_m=float(err.max()), nav_error_end_m=float(err[-1]),
@@ -564,16 +583,19 @@ def energy_from_custom_data(custom: dict[str, str]) -> tuple[EnergyConfig, float
 
 
 def bag_energy(s: MissionSeries, surface_depth: float,
-               bounds: tuple[float, float] | None) -> dict[str, Any] | None:
+               bounds: tuple[float, float] | None,
+               via: Array | None = None) -> dict[str, Any] | None:
     """:func:`glider_ros.model.energy.energy_metrics` of a bag's series (internal state
-    times, ballast and r_P; depth and position from odometry at those times), with
-    ``energy_figures`` saying where the figures came from; None without internal state."""
+    times, ballast and r_P; depth and position from odometry at those times; ``via``: the
+    legs' ends of a waypoint mission), with ``energy_figures`` saying where the figures
+    came from; None without internal state."""
     if len(s.t_internal) < 2:
         return None
     cfg, gravity, origin = energy_from_custom_data(s.custom_data)
     pos = np.column_stack([np.interp(s.t_internal, s.t, s.pos_ned[:, i]) for i in range(3)])
     d_min = bounds[0] if bounds is not None else 1.0
-    out = energy_metrics(cfg, gravity, s.t_internal, pos, s.m_b, s.r_p, surface_depth, d_min)
+    out = energy_metrics(cfg, gravity, s.t_internal, pos, s.m_b, s.r_p, surface_depth, d_min,
+                         () if via is None else via)
     out['energy_figures'] = origin
     if len(s.t_battery):  # what the simulator's battery said last
         out['state_of_charge_end'] = float(s.battery_fraction[np.argmax(s.t_battery)])

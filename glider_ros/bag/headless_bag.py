@@ -1,10 +1,12 @@
 """A bag of a headless mission: the topics the analysis and the exports read (odom,
-internal_state, setpoint, guidance_status, water_current, ctd) with the custom_data the
-mission runner writes, through :class:`~glider_ros.bag.writer.BagWriter` — so that the
-exports can be tested and timed on a long mission without flying it through the graph."""
+internal_state, setpoint, guidance_status with the outcome, the target of each step and the
+kinds of its events, water_current, ctd) with the custom_data the mission runner writes,
+through :class:`~glider_ros.bag.writer.BagWriter`, so that the exports and the analysis can
+be tested and timed on a long mission without flying it through the graph."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 from builtin_interfaces.msg import Time
@@ -63,6 +65,9 @@ def write_headless_bag(path: Path, sc: Scenario, res: MissionResult,
             '/glider/water_current', 'geometry_msgs/msg/Vector3Stamped', qos)
         ctd_topic = None if ctd is None else w.add_topic('/glider/ctd', 'glider_msgs/msg/Ctd',
                                                          qos)
+        events: dict[int, list[str]] = {}  # the kinds of each guidance step's events
+        for e in res.events:
+            events.setdefault(round(e.t * NS), []).append(e.kind)
         samples = iter(ctd or [])
         nxt = next(samples, None)
         for k, t in enumerate(res.t):
@@ -84,13 +89,16 @@ def write_headless_bag(path: Path, sc: Scenario, res: MissionResult,
             w.write(setpoint, serialize_message(GlideSetpoint(
                 header=Header(stamp=stamp), mode=int(res.mode[k]), xi_d=float(res.xi_d[k]))),
                 log)
-            st = GuidanceStatus(mode=int(res.mode[k]), mission_state=int(res.mission_state[k]))
-            if st.mission_state >= GuidanceStatus.STATE_SURFACING:
+            st = GuidanceStatus(mode=int(res.mode[k]), mission_state=int(res.mission_state[k]),
+                                events=events.get(round(float(t) * NS), []))
+            if st.mission_state >= GuidanceStatus.STATE_SURFACING:  # decided: transit's end
                 st.outcome, st.outcome_reason = int(res.outcome), int(res.outcome_reason)
+                st.miss_distance = res.miss_distance
             st.header.stamp = stamp
-            if res.target_ned is not None:
+            target = res.target_ned if res.target_series is None else res.target_series[k]
+            if target is not None and math.isfinite(target[0]):
                 st.target.header.frame_id = 'odom'
                 st.target.point.x, st.target.point.y, st.target.point.z = ned_to_enu(
-                    res.target_ned)
+                    tuple(target))
             w.write(status, serialize_message(st), log)
     return path

@@ -76,7 +76,8 @@ def main(argv: list[str] | None = None) -> int:
                "halt": res.halt or None, "events": events, "metrics": res.metrics}
         print(json.dumps(jsonable(doc), indent=2, default=str))
         return status
-    print(f"scenario {sc.name} ({sc.info.model}): {sc.info.description}")
+    what = f"scenario {sc.name}" if plan is None else f"mission {plan.name} over {sc.name}"
+    print(f"{what} ({sc.info.model}): {sc.info.description}")
     print("events:")
     for e in events:
         rest = {k: v for k, v in e.items() if k not in ("t_s", "kind")}

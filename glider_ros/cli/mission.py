@@ -51,11 +51,12 @@ from glider_ros.isolation import loopback_env
 from glider_ros.model.energy import energy_metrics
 from glider_ros.model.metrics import mission_metrics
 from glider_ros.model.mission import MissionPlan, apply_mission, load_mission, plan_warnings
+from glider_ros.model.navigation import navigation_metrics
 from glider_ros.model.outcome import OutcomeReason, exit_status
 from glider_ros.model.params import GliderConfigError
 from glider_ros.model.scenario import Scenario, list_scenarios, load_scenario
-from glider_ros.model.simulate import halt_stop
-from glider_ros.model.waypoint_metrics import leg_rows, legs_to_text, waypoint_metrics
+from glider_ros.model.simulate import halt_stop, water_metrics
+from glider_ros.model.waypoint_metrics import leg_ends, leg_rows, legs_to_text, waypoint_metrics
 from glider_ros.ros.graph import (
     Graph,
     NodeExitedError,
@@ -101,9 +102,10 @@ def recorder_custom_data(sc: Scenario, plan: MissionPlan | None = None) -> list[
         f'datum_longitude_deg={sc.datum.longitude_deg!r}', f'datum_height={sc.datum.height!r}']
     drifts = ['target_drifts=true'] if sc.current is not None and sc.current.target_drifts \
         else []  # the status's target moves with the water: metrics measure to it
+    nav = [f'navigation={sc.navigation.source}'] if sc.navigation.onboard else []
     return [f'scenario={sc.name}', f'model={sc.info.model}', f'd_min={g.d_min!r}',
             f'd_max={g.d_max!r}', f'surface_depth={g.surface_depth!r}',
-            f'cylinder_radius={g.cylinder_radius!r}', *energy, *legs, *datum, *drifts]
+            f'cylinder_radius={g.cylinder_radius!r}', *energy, *legs, *datum, *drifts, *nav]
 
 
 def recorder_command(bag: Path, sc: Scenario, namespace: str, node_name: str,
@@ -430,13 +432,19 @@ def run(sc: Scenario, *, lockstep: bool, rtf: float, namespace: str, record: boo
         say(short)
     g = sc.guidance
     metrics = mission_metrics(res, (g.d_min, g.d_max), g.surface_depth)
-    if len(res.t):  # the energy account of the samples flown (the simulator's battery)
-        metrics['energy'] = energy_metrics(sc.energy, sc.vehicle.g, res.t, res.pos_ned,
-                                           res.m_b, res.r_p, g.surface_depth, g.d_min)
+    via = ()  # a waypoint mission's distance made good runs through its legs' ends
     if plan is not None:
         start = sc.initial.position_ned
         legs = list(itertools.islice(plan.route(sc.datum, start[:2]), len(leg_rows(res))))
         metrics['waypoints'] = waypoint_metrics(res, legs)
+        via = leg_ends(res)
+    if len(res.t):  # the energy account of the samples flown (the simulator's battery)
+        metrics['energy'] = energy_metrics(sc.energy, sc.vehicle.g, res.t, res.pos_ned,
+                                           res.m_b, res.r_p, g.surface_depth, g.d_min, via)
+    truth = water_metrics(sc, res, metrics)
+    if sc.navigation.onboard:  # the navigator's estimates against the true current
+        metrics.update(navigation_metrics(sc.navigation.source, watch.current_estimates,
+                                          res.t, truth))
     sim = metrics.get('sim_time_s', 0.0)
     return {
         'scenario': sc.name, 'model': sc.info.model,
@@ -586,9 +594,11 @@ def _write_atomic(path: Path, text: str) -> None:
 
 
 def _print_summary(summary: dict[str, Any], sc: Scenario, figures: list[Path]) -> None:
-    print(f'scenario {sc.name} ({sc.info.model}) through the graph, {summary["mode"]}: '
-          f'stopped by {summary["stopped_by"]} after {summary["wall_time_s"]:.1f} s wall, '
-          f'real-time factor {summary["real_time_factor"] or 0:.0f}x')
+    what = f'scenario {sc.name}' if summary['mission'] is None else \
+        f'mission {summary["mission"]} over {sc.name}'
+    print(f'{what} ({sc.info.model}) through the graph, {summary["mode"]}: stopped by '
+          f'{summary["stopped_by"]} after {summary["wall_time_s"]:.1f} s wall, real-time '
+          f'factor {summary["real_time_factor"] or 0:.0f}x')
     if summary['reason']:
         print(f'reason: {summary["reason"]}')
     for note in summary['notes']:

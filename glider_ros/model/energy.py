@@ -36,6 +36,7 @@ __all__ = [
     "endurance",
     "energy_metrics",
     "interval_energy",
+    "made_good_m",
     "mission_energy",
 ]
 
@@ -264,8 +265,8 @@ class EnergyMeter:
 
 
 def endurance(cfg: EnergyConfig, use: EnergyUse, made_good_m: float) -> dict[str, Any]:
-    """Figures of a mission's :class:`EnergyUse` and its distance made good (m, start to end
-    over ground): energy by consumer (Wh), Wh per km made good, and the endurance projected
+    """Figures of a mission's :class:`EnergyUse` and its distance made good (m over ground,
+    :func:`made_good_m`): energy by consumer (Wh), Wh per km made good, and the endurance projected
     at this duty cycle from a full battery (days and km); None where undefined."""
     wh = {f"energy_{k}_wh": v / WH for k, v in use.by_consumer().items()}
     total = use.total
@@ -283,13 +284,25 @@ def endurance(cfg: EnergyConfig, use: EnergyUse, made_good_m: float) -> dict[str
     return out
 
 
+def made_good_m(pos_ned: ArrayLike, via: ArrayLike = ()) -> float:
+    """Distance made good (m): horizontal, from the first of the positions ``pos_ned``
+    ((N, 3) m NED) through the points ``via`` ((K, 3) m NED: where a waypoint mission's
+    legs ended, in order) to the last; 0 without positions."""
+    pos = np.asarray(pos_ned, dtype=float).reshape(-1, 3)
+    if not len(pos):
+        return 0.0
+    mid = np.asarray(via, dtype=float).reshape(-1, 3)[:, :2]
+    points = np.vstack([pos[:1, :2], mid, pos[-1:, :2]])
+    return float(np.hypot(*np.diff(points, axis=0).T).sum())
+
+
 def energy_metrics(cfg: EnergyConfig, gravity: float, t: ArrayLike, pos_ned: ArrayLike,
                    m_b: ArrayLike, r_p: ArrayLike, surface_depth: float = 0.0,
-                   d_min: float = 1.0) -> dict[str, Any]:
+                   d_min: float = 1.0, via: ArrayLike = ()) -> dict[str, Any]:
     """:func:`endurance` of :func:`mission_energy` for a track: positions ``pos_ned``
     ((N, 3) m NED) at ``t`` (s), the rest as :func:`mission_energy`; the distance made good
-    is horizontal, first sample to last. The metric names of headless runs and bags."""
+    is :func:`made_good_m` (first sample, the legs' ends ``via`` of a waypoint mission, last
+    sample). The metric names of headless runs and bags."""
     pos = np.asarray(pos_ned, dtype=float).reshape(-1, 3)
     use = mission_energy(cfg, gravity, t, pos[:, 2], m_b, r_p, surface_depth, d_min)
-    made_good = float(np.hypot(*(pos[-1, :2] - pos[0, :2]))) if len(pos) else 0.0
-    return endurance(cfg, use, made_good)
+    return endurance(cfg, use, made_good_m(pos, via))

@@ -5,7 +5,8 @@ m, times in s from the mission start).
 Names and definitions:
 
 ``closest_approach_m``, ``closest_approach_point_ned``, ``closest_approach_time_s``
-    Smallest distance to the target along the path, refined on the straight segment between
+    Smallest distance to the target along the path while it was the target (a waypoint
+    mission: to its last waypoint, on its last leg), refined on the straight segment between
     samples. 2D: distance in the vertical plane (the target has a depth); 3D: horizontal
     distance (the target is on the surface, the proximity test is a vertical cylinder).
 ``surfacing_point_ned``, ``surfacing_distance_m``
@@ -21,8 +22,9 @@ Names and definitions:
     on the way down, and after each dive from a surfacing for a fix, and before the final
     ascent or a climb to the surface for a fix): ``max(z − d_max, d_min − z, 0)``; also
     ``depth_overshoot_bottom_m`` and ``depth_overshoot_top_m``.
-``turn_time_s``
-    3D: first time the heading error to the line of sight is below 5°; ``turn_complete_time_s``
+``turn_time_s``, ``initial_heading_error_deg``
+    3D: first time the heading error to the line of sight is below 5° (a waypoint mission:
+    to the waypoint of each sample), and that error at the start; ``turn_complete_time_s``
     is the guidance's "turn complete" event (error below its tolerance and turn rate small).
 ``cylinder_entry_time_s`` (3D), ``target_reached_time_s`` (2D)
     The end of the transit: entering the proximity cylinder, reaching the target (None if it
@@ -143,6 +145,15 @@ def _depth_overshoot(tr: MissionTrack, d_min: float, d_max: float) -> dict[str, 
             "depth_overshoot_m": max(top, bottom)}
 
 
+def _final_target_rows(tr: MissionTrack, final: NDArray[np.float64]) -> slice:
+    """The rows of the last run of the target ``final`` (a waypoint mission: its last leg; a
+    mission to one target: from the first row with a target)."""
+    same = np.all(tr.target_ned == final, axis=1)
+    last = int(np.nonzero(same)[0][-1])
+    other = np.nonzero(~same[:last])[0]
+    return slice(int(other[-1]) + 1 if other.size else 0, last + 1)
+
+
 def mission_metrics(tr: MissionTrack, bounds: tuple[float, float] | None,
                     surface_depth: float = 0.0) -> dict[str, Any]:
     """The metrics of the module docstring for one track; ``bounds`` (d_min, d_max in m)
@@ -166,7 +177,9 @@ def mission_metrics(tr: MissionTrack, bounds: tuple[float, float] | None,
     if tgt is not None:
         horizontal = tr.model == "3d"
         at = tr.target_ned if tr.target_moves else tgt  # where it is at each sample
-        d, p, tc = closest_approach(pos, at, t, horizontal)
+        rows = slice(None) if tr.target_moves else _final_target_rows(tr, tgt)
+        d, p, tc = closest_approach(pos[rows], at[rows] if tr.target_moves else at,
+                                    t[rows], horizontal)
         m["closest_approach_m"] = d
         m["closest_approach_point_ned"] = p
         m["closest_approach_time_s"] = tc
@@ -188,11 +201,15 @@ def mission_metrics(tr: MissionTrack, bounds: tuple[float, float] | None,
             m["surfacing_distance_m"] = float(math.hypot(ps[0] - ts[0], ps[1] - ts[1]))
         if tr.model == "3d":
             psi = tr.euler[:, 0]
-            los = np.arctan2(at[..., 1] - pos[:, 1], at[..., 0] - pos[:, 0])
+            # a waypoint mission steers for the waypoint of each sample
+            legs = rows.start is not None and np.isfinite(tr.target_ned[:rows.start, 0]).any()
+            steer = tr.target_ned if legs else at
+            first = int(np.argmax(np.isfinite(tr.target_ned[:, 0]))) if legs else 0
+            los = np.arctan2(steer[..., 1] - pos[:, 1], steer[..., 0] - pos[:, 0])
             err = np.abs((los - psi + math.pi) % (2.0 * math.pi) - math.pi)
             ok = np.nonzero(err < math.radians(TURN_ERROR_DEG))[0]
             m["turn_time_s"] = float(t[ok[0]] - t[0]) if ok.size else None
-            m["initial_heading_error_deg"] = math.degrees(float(err[0]))
+            m["initial_heading_error_deg"] = math.degrees(float(err[first]))
             m["turn_complete_time_s"] = _first(tr, "turn_complete")
             m["cylinder_entry_time_s"] = _first(tr, "cylinder_entered")
         else:

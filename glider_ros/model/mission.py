@@ -224,6 +224,8 @@ class MissionPlan:
     initial : int
         Index of the first waypoint flown; -2: the closest to the start.
     limits : Limits
+    description : str
+        One paragraph for people ('' if none).
     """
 
     name: str
@@ -237,6 +239,7 @@ class MissionPlan:
     legs: int | None = None
     initial: int = 0
     limits: Limits = Limits()
+    description: str = ""
 
     def __post_init__(self) -> None:
         n = len(self.waypoints)
@@ -405,7 +408,7 @@ def mission_from_mapping(doc: Any, source: str) -> MissionPlan:
                                                           "mission.limits")
     try:
         return MissionPlan(s.name, waypoints, s.arrival_radius, s.scenario, datum, band, surfacing,
-                       s.loops, None, s.initial, limits)
+                       s.loops, None, s.initial, limits, s.description)
     except GliderConfigError as exc:
         raise GliderConfigError(f"{source}: mission: {exc}") from None
 
@@ -426,8 +429,9 @@ def load_mission(path: str | Path) -> MissionPlan:
 
 
 def apply_mission(sc: Scenario, mission: MissionPlan) -> Scenario:
-    """The base scenario ``sc`` flying ``mission``: its dive band, its time limit, its datum
-    and the first waypoint as the scenario's target (the start heading faces it).
+    """The base scenario ``sc`` flying ``mission``: its dive band, its time limit, its datum,
+    its description and the first waypoint as the scenario's target (the start heading
+    faces it).
 
     Raises
     ------
@@ -456,7 +460,9 @@ def apply_mission(sc: Scenario, mission: MissionPlan) -> Scenario:
     if mission.dive_band is not None:
         d_min, d_max = mission.dive_band
         guidance = dataclasses.replace(guidance, d_min=d_min, d_max=d_max)
-    info = sc.info
+    n = len(mission.waypoints)  # what the summaries describe: the mission, not its base
+    info = dataclasses.replace(sc.info, description=mission.description or (
+        f"{n} waypoint{'s' if n != 1 else ''} over {sc.name}"))
     if mission.limits.mission_time is not None:
         info = dataclasses.replace(info, time_limit=mission.limits.mission_time)
     return dataclasses.replace(sc, info=info, guidance=guidance, datum=datum,

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Sequence
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -60,6 +61,7 @@ __all__ = [
     "Onboard",
     "current_estimate_metrics",
     "dive_mean_current",
+    "navigation_metrics",
 ]
 
 HOLD_FILTER_TIME = 10.0  # s, low-pass of the velocity held through an inflection
@@ -342,6 +344,24 @@ def dive_mean_current(t: np.ndarray, current_ne: np.ndarray,
     return out
 
 
+def navigation_metrics(source: str | None, estimates: Sequence[CurrentEstimate],
+                       t: np.ndarray | None, current_ne: np.ndarray | None) -> dict[str, Any]:
+    """The navigation figures of a mission, the same headless, in the mission runner and
+    from a bag: ``navigation`` (``source``, left out if None), ``surfacings_for_fix``, per
+    estimate the DR error at its surfacing (m, the fix minus the dead-reckoned position),
+    the estimate (north, east m/s) and :func:`current_estimate_metrics` (``t``,
+    ``current_ne``: the true current at the glider)."""
+    out: dict[str, Any] = {} if source is None else {"navigation": source}
+    out.update({
+        "surfacings_for_fix": len(estimates),
+        "dr_error_at_surfacing_m": [math.hypot(*c.residual) for c in estimates],
+        "current_estimates_ned": [[c.north, c.east] for c in estimates],
+        **current_estimate_metrics([(c.t, c.north, c.east, c.dive_time) for c in estimates],
+                                   t, current_ne),
+    })
+    return out
+
+
 def current_estimate_metrics(estimates: list[tuple[float, float, float, float]],
                              t: np.ndarray | None, current_ne: np.ndarray | None
                              ) -> dict[str, Any]:
@@ -443,12 +463,4 @@ class Onboard:
         estimate (m/s, NED), the true current over its dive and the estimate's error
         (:func:`current_estimate_metrics`; the true current ``current_ne`` (N, 2) m/s at
         the times ``t`` s, None in still water)."""
-        cur = self.navigator.currents
-        return {
-            "navigation": self.cfg.source,
-            "surfacings_for_fix": len(cur),
-            "dr_error_at_surfacing_m": [math.hypot(*c.residual) for c in cur],
-            "current_estimates_ned": [[c.north, c.east] for c in cur],
-            **current_estimate_metrics([(c.t, c.north, c.east, c.dive_time) for c in cur],
-                                       t, current_ne),
-        }
+        return navigation_metrics(self.cfg.source, self.navigator.currents, t, current_ne)

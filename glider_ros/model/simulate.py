@@ -79,10 +79,10 @@ from glider_ros.model.params import GliderConfigError, Vehicle
 from glider_ros.model.scenario import Scenario, TimingConfig, config_dir
 from glider_ros.model.sensors import surface_reading
 from glider_ros.model.surface import SurfacePhase
-from glider_ros.model.track import track_from_result
+from glider_ros.model.track import MissionTrack, track_from_result
 from glider_ros.model.water_frame import WaterFrameGuidance
 from glider_ros.model.waypoint_guidance import WaypointGuidance
-from glider_ros.model.waypoint_metrics import waypoint_metrics
+from glider_ros.model.waypoint_metrics import leg_ends, waypoint_metrics
 
 __all__ = [
     "BATTERY_EMPTY",
@@ -486,20 +486,19 @@ class Mission:
         res.metrics = mission_metrics(track, (cfg.d_min, cfg.d_max), cfg.surface_depth)
         current = loop.current
         if current is not None:
-            pos = track.pos_ned
-            res.current_ne = current.velocities(res.t, pos)
-            res.metrics.update(current_metrics(res.t, pos, res.current_ne, self.target_ned,
-                                               res.metrics.get("closest_approach_time_s")))
+            res.current_ne = current_along(current, track, self.target_ned, res.metrics)
             if guidance.unreachable is not None:
                 res.metrics["unreachable_against_current"] = dict(guidance.unreachable)
+        via = ()  # a waypoint mission's distance made good runs through its legs' ends
         if self.route is not None and isinstance(guidance, WaypointGuidance):
             res.metrics["waypoints"] = waypoint_metrics(track, guidance.legs)
+            via = leg_ends(track)
         if loop.onboard is not None:
             res.metrics.update(loop.onboard.metrics(res.t, res.current_ne))
         if self.energy is not None and len(res.t):
             res.metrics["energy"] = energy_metrics(
                 self.energy, loop.veh.g, res.t, track.pos_ned, track.m_b, track.r_p,
-                cfg.surface_depth, cfg.d_min)
+                cfg.surface_depth, cfg.d_min, via)
         return res
 
     def _result(self, complete: bool, halt: str) -> MissionResult:
@@ -527,6 +526,30 @@ class Mission:
             complete=complete,
             halt=halt,
         )
+
+
+def current_along(current: Current, track: MissionTrack,
+                  target_ned: tuple[float, float, float] | None,
+                  metrics: dict[str, Any]) -> NDArray[np.float64]:
+    """The true water velocity (N, 2) m/s north, east at each sample of ``track``; adds
+    the current's metrics (drift, cross-track error: :func:`current_metrics`, to
+    ``target_ned``) to ``metrics``, the mission metrics of the track."""
+    pos = track.pos_ned
+    truth = current.velocities(track.t, pos)
+    metrics.update(current_metrics(track.t, pos, truth, target_ned,
+                                   metrics.get("closest_approach_time_s")))
+    return truth
+
+
+def water_metrics(sc: Scenario, track: MissionTrack,
+                  metrics: dict[str, Any]) -> NDArray[np.float64] | None:
+    """:func:`current_along` with the scenario's current (None in still water) and target:
+    the mission runner's, on the track it received."""
+    if sc.current is None:
+        return None
+    current = build_current(sc.current, sc.datum, config_dir())
+    target = None if sc.target is None else sc.target.position_ned
+    return current_along(current, track, target, metrics)
 
 
 def _schedule_guidance(sc: Scenario, glides: GlideSet) -> ScheduleGuidance:

@@ -1,19 +1,20 @@
 """One mission track: the time series every mission tool computes its metrics from.
 
 Built by the headless loop (:func:`track_from_result`), from a bag
-(``glider_ros.bag.analysis.load_track``) and by the mission runner's live watch
+(``glider_ros.bag.analysis.series_track``) and by the mission runner's live watch
 (``glider_ros.ros.track.track_from_messages``); :func:`glider_ros.model.metrics.mission_metrics`
 is the one metrics function over it. One row per state sample (control period), SI units,
 thesis frames (NED position, Euler angles of NED←FRD, thesis eq. 2.11).
 
-The events of a track recorded through the graph are derived from its mode and mission-state
-series by :func:`events_from_series` (the headless loop has the guidance's own events; they fall
-on the same samples).
+The events of a track recorded through the graph come from its mode and mission-state series
+and the event kinds its guidance statuses report, by :func:`events_from_series` (the headless
+loop has the guidance's own events; they fall on the same samples).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -26,8 +27,8 @@ from glider_ros.model.outcome import Outcome, OutcomeReason
 if TYPE_CHECKING:
     from glider_ros.model.simulate import MissionResult
 
-__all__ = ["MissionTrack", "euler_from_quaternions", "events_from_series", "positions_ned",
-           "track_from_result"]
+__all__ = ["REPORTED_KINDS", "MissionTrack", "euler_from_quaternions", "events_from_series",
+           "positions_ned", "track_from_result"]
 
 Array = NDArray[np.float64]
 
@@ -132,14 +133,23 @@ def track_from_result(res: MissionResult) -> MissionTrack:
         target_moves=res.target_moves)
 
 
+#: the events a status reports that the metrics read and the series cannot always show
+REPORTED_KINDS = ("turn_complete", "dive")
+
+
 def events_from_series(model: str, t: Array, mode: NDArray[np.int64],
                        mission_state: NDArray[np.int64], xi_d: Array, outcome: Outcome,
-                       schedule: bool) -> list[GuidanceEvent]:
+                       schedule: bool,
+                       reported: Sequence[GuidanceEvent] | None = None) -> list[GuidanceEvent]:
     """The guidance events the metrics read, from a track's series: the end of the transit
     (``cylinder_entered`` in 3D, ``target_reached`` / ``target_missed`` / ``unreachable`` by the
     outcome in 2D) at the first SURFACING sample, ``surfaced`` at the first COMPLETE one,
-    ``turn_complete`` after the last TURN sample, and for a glide schedule a ``switch`` at
-    each change of ξ_d."""
+    for a glide schedule a ``switch`` at each change of ξ_d; ``turn_complete`` and ``dive``
+    (the end of a surfacing for a fix) as the guidance ``reported`` them in its statuses
+    (GuidanceStatus ``events``: stamp, kind), or for statuses without them (an older bag,
+    ``reported`` None) from the modes: a TURN that gives way to the DOWN glide (a turn that
+    ends on an up leg, after a d_max boundary, is not seen) and a SURFACE that gives way to
+    DOWN or TURN in transit."""
     events: list[GuidanceEvent] = []
     surfacing = np.nonzero(mission_state == MissionState.SURFACING)[0]
     complete = np.nonzero(mission_state == MissionState.COMPLETE)[0]
@@ -152,9 +162,16 @@ def events_from_series(model: str, t: Array, mode: NDArray[np.int64],
         else:
             kind = "target_missed" if outcome == Outcome.MISSED else "target_reached"
         events.append(GuidanceEvent(float(t[first_end]), kind))
-    turning = np.nonzero(mode == GlideMode.TURN)[0]
-    if turning.size and turning[-1] + 1 < len(t):
-        events.append(GuidanceEvent(float(t[turning[-1] + 1]), "turn_complete"))
+    if reported is not None:
+        events += [e for e in reported if e.kind in REPORTED_KINDS]
+    else:  # a mode change at sample i: the guidance's step at t[i] chose it
+        for i in 1 + np.nonzero(mode[1:] != mode[:-1])[0]:
+            before, after = mode[i - 1], mode[i]
+            if before == GlideMode.TURN and after == GlideMode.DOWN:
+                events.append(GuidanceEvent(float(t[i]), "turn_complete"))
+            elif (before == GlideMode.SURFACE and after in (GlideMode.DOWN, GlideMode.TURN)
+                  and mission_state[i] == MissionState.TRANSIT):
+                events.append(GuidanceEvent(float(t[i]), "dive"))
     if schedule:
         known = np.isfinite(xi_d)
         change = np.nonzero(known & np.concatenate(([True], xi_d[1:] != xi_d[:-1])))[0]

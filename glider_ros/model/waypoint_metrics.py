@@ -26,6 +26,7 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from glider_ros.model.guidance import MissionState
 from glider_ros.model.metrics import closest_approach
@@ -33,7 +34,7 @@ from glider_ros.model.mission import Leg
 from glider_ros.model.outcome import Outcome
 from glider_ros.model.track import MissionTrack
 
-__all__ = ["leg_rows", "legs_from_text", "legs_to_text", "waypoint_metrics"]
+__all__ = ["leg_ends", "leg_rows", "legs_from_text", "legs_to_text", "waypoint_metrics"]
 
 
 def leg_rows(tr: MissionTrack) -> list[tuple[int, int]]:
@@ -53,6 +54,13 @@ def leg_rows(tr: MissionTrack) -> list[tuple[int, int]]:
     if start is not None:
         runs.append((start, len(tgt)))
     return runs
+
+
+def leg_ends(tr: MissionTrack) -> NDArray[np.float64]:
+    """(K, 3) m NED: where the glider was when the guidance moved on from each leg but the
+    last (the points the distance made good of a waypoint mission runs through,
+    :func:`glider_ros.model.energy.made_good_m`)."""
+    return tr.pos_ned[[b for _, b in leg_rows(tr)[:-1]]].reshape(-1, 3)
 
 
 def waypoint_metrics(tr: MissionTrack, legs: Sequence[Leg]) -> list[dict[str, Any]]:

@@ -312,16 +312,16 @@ class GuidanceNode(GliderNode):
             v = est.velocity(t, *(x[0], 0.0, x[1]) if self.planar else x[:3])
             self.pub_estimate.publish(water_current_to_msg(v, stamp, self.odom_frame,
                                                            self._estimate_msg))
-        events = self.guidance.events
-        for ev in events[self._n_events:]:
+        events = self.guidance.events[self._n_events:]
+        for ev in events:
             if ev.kind == 'mode':
                 data = f"{ev.data.get('mode')} (was {ev.data.get('previous')})"
             else:
                 data = ', '.join(f'{k}={_fmt(v)}' for k, v in ev.data.items())
             self._message = f"t = {ev.t:.1f} s: {ev.kind.replace('_', ' ')} {data}".strip()
             self.get_logger().info(self._message)
-        self._n_events = len(events)
-        self.publish_status(stamp)
+        self._n_events = len(self.guidance.events)
+        self.publish_status(stamp, [ev.kind for ev in events])
         if self._goal is not None:
             fb = feedback_msg(self.guidance, self.water_speed, self._feedback)
             fb.header.stamp, fb.header.frame_id = stamp, self.odom_frame
@@ -329,9 +329,11 @@ class GuidanceNode(GliderNode):
             if self.guidance.mission_state == MissionState.COMPLETE:
                 self._finish_goal(self._message)
 
-    def publish_status(self, stamp: object | None = None) -> None:
+    def publish_status(self, stamp: object | None = None, events: list[str] | None = None
+                       ) -> None:
         """Publish guidance_status (latched) for the sample stamped ``stamp`` (None: the
-        latest odom; on the estimate the guidance may step on a sample before its odom)."""
+        latest odom; on the estimate the guidance may step on a sample before its odom),
+        with the kinds of the ``events`` of that step."""
         g = self.guidance
         msg = GuidanceStatus()
         if stamp is None:
@@ -348,6 +350,7 @@ class GuidanceNode(GliderNode):
         if g.target_ned is not None:
             msg.target = target_point_enu(g.target_ned, stamp, self.odom_frame)
         msg.message = self._message
+        msg.events = events or []
         self.pub_status.publish(msg)
 
     # ------------------------------------------------------------------ targets

@@ -493,6 +493,18 @@ def current_estimate_from_msg(msg: NavCurrent) -> tuple[tuple[float, float], int
     return (v[1], v[0]), msg.estimates, stamp_to_ns(msg.last_fix_stamp), msg.position_sigma
 
 
+def made_estimate_from_msg(msg: NavCurrent) -> CurrentEstimate | None:
+    """The latest depth-averaged current estimate a glider_msgs/CurrentEstimate carries
+    (its time, current north, east m/s, dive time s, residual N, E m), None before the
+    first (``estimates`` 0); refuses non-finite values."""
+    if msg.estimates == 0:
+        return None
+    v, r = msg.velocity, msg.residual
+    _finite((v.x, v.y, msg.dive_time, r.x, r.y), 'current estimate')
+    return CurrentEstimate(stamp_to_ns(msg.estimate_stamp) * 1e-9, v.y, v.x, msg.dive_time,
+                           (r.y, r.x))
+
+
 def battery_to_msg(meter: EnergyMeter, stamp: Time, frame_id: str,
                    msg: BatteryState | None = None) -> BatteryState:
     """The battery of an :class:`~glider_ros.model.energy.EnergyMeter` as

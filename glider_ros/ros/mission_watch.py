@@ -16,6 +16,7 @@ from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray
 from glider_msgs.action import FollowWaypoints
+from glider_msgs.msg import CurrentEstimate as NavCurrent
 from glider_msgs.msg import GlideSetpoint, GuidanceStatus, InternalState
 from glider_msgs.srv import SetTarget
 from nav_msgs.msg import Odometry
@@ -26,11 +27,14 @@ from rclpy.task import Future
 from std_msgs.msg import String
 
 from glider_ros.model.guidance import GlideMode, MissionState
+from glider_ros.model.navigation import CurrentEstimate
 from glider_ros.model.outcome import OutcomeReason
 from glider_ros.model.scenario import Scenario
 from glider_ros.model.track import MissionTrack
 from glider_ros.ros import diagnostics, qos
 from glider_ros.ros.conversions import (
+    ConversionError,
+    made_estimate_from_msg,
     stamp_to_ns,
 )
 from glider_ros.ros.graph import missing
@@ -107,6 +111,11 @@ class MissionWatch(Node):
         self.create_subscription(GlideSetpoint, 'setpoint', self._on_setpoint,
                                  qos.SETPOINT)
         self.create_subscription(String, 'simulator_halted', self._on_halted, qos.STATUS)
+        #: the navigator's depth-averaged current estimates, one per surfacing (in order)
+        self.current_estimates: list[CurrentEstimate] = []
+        if sc.navigation.onboard:
+            self.create_subscription(NavCurrent, 'nav/current', self._on_nav_current,
+                                     qos.STATE)
         self.create_subscription(DiagnosticArray, diagnostics.TOPIC, self._on_diagnostics,
                                  qos.DIAGNOSTICS)
 
@@ -132,6 +141,15 @@ class MissionWatch(Node):
 
     def _on_setpoint(self, msg: GlideSetpoint) -> None:
         self._setpoints.append(msg)
+
+    def _on_nav_current(self, msg: NavCurrent) -> None:
+        try:
+            made = made_estimate_from_msg(msg)
+        except ConversionError as exc:
+            self._refuse(f'nav/current: {exc}')
+            return
+        if made is not None and msg.estimates > len(self.current_estimates):
+            self.current_estimates.append(made)
 
     def _on_halted(self, msg: String) -> None:
         self.halted = msg.data or 'integration stopped'

@@ -18,7 +18,7 @@ import numpy as np
 from glider_msgs.msg import GlideSetpoint, GuidanceStatus, InternalState
 from nav_msgs.msg import Odometry
 
-from glider_ros.model.guidance import GlideMode, MissionState
+from glider_ros.model.guidance import GlideMode, GuidanceEvent, MissionState
 from glider_ros.model.outcome import Outcome, OutcomeReason, final_outcome
 from glider_ros.model.track import MissionTrack, euler_from_quaternions, events_from_series
 from glider_ros.ros.conversions import enu_to_ned, pose_twist_from_odometry, stamp_to_ns
@@ -68,7 +68,8 @@ def track_from_messages(model: str, odometry: Sequence[Odometry],
     """The track of the samples received (one row per odometry stamp up to ``t_end_ns``):
     mode and ξ_d of the latest set-point, mission state and target of the latest status, r_P
     and m_b of the internal state of the same stamp (NaN if missing), the events by
-    :func:`~glider_ros.model.track.events_from_series`, the outcome by
+    :func:`~glider_ros.model.track.events_from_series` (with the kinds the statuses
+    report), the outcome by
     :func:`mission_outcome` with ``stop`` (why the run stopped; None: it completed)."""
     by_stamp = {stamp_to_ns(m.header.stamp): m for m in odometry}
     stamps = sorted(t for t in by_stamp if t_end_ns is None or t <= t_end_ns)
@@ -104,7 +105,9 @@ def track_from_messages(model: str, odometry: Sequence[Odometry],
     else:
         euler, pos = euler_from_quaternions(x3[:, 3:7]), x3[:, 0:3]
     schedule = not np.isfinite(target[:, 0]).any()
-    events = events_from_series(model, t, mode, state, xi_d, outcome, schedule)
+    reported = [GuidanceEvent(stamp_to_ns(m.header.stamp) * 1e-9, kind)
+                for m in statuses for kind in m.events]
+    events = events_from_series(model, t, mode, state, xi_d, outcome, schedule, reported)
     return MissionTrack(model=model, t=t, pos_ned=pos, euler=euler, mode=mode,
                         mission_state=state, target_ned=target, r_p=r_p, m_b=m_b, xi_d=xi_d,
                         events=events, outcome=outcome, outcome_reason=reason,

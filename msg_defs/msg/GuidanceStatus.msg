@@ -85,3 +85,8 @@ float64 miss_distance
 # over ground to the target (it allows for its current estimate); 0 in still water, without
 # compensation and in the vertical plane
 float64 crab_angle
+
+# the kinds of the guidance events of the step this status reports (glider_ros.model.guidance
+# GuidanceEvent kinds: turn_complete, dive, surfacing, boundary, mode, ...), in order; empty
+# when nothing happened (the metrics read them: docs/CONTRACT.md)
+string[] events
