@@ -7,8 +7,11 @@ at 1x and 10x the achieved factor, each node's timer jitter (from its /diagnosti
 run's bag) and CPU use.
 
 Runs ``glider-mission`` (real processes, real DDS) on a leased ROS domain and prints one
-block of figures.  Usage: ``python bench/bench_graph.py [--window S] [--skip-lockstep]
-[--scenarios NAME ...] [--skip-real-time]``.
+block of figures; beside each factor the load-independent figures: messages recorded
+and CPU ms of each node per control period in flight, and the whole run's CPU (runner and
+nodes, start-up included) per period.  Usage: ``python bench/bench_graph.py [--window S]
+[--skip-lockstep] [--scenarios NAME ...] [--modes processes composed] [--skip-extra]
+[--skip-real-time] [--profile DIR]``.
 """
 
 from __future__ import annotations
@@ -16,6 +19,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -25,6 +29,7 @@ from pathlib import Path
 from glider_ros.bag import reader
 from glider_ros.isolation import DomainLease
 from glider_ros.model.scenario import load_scenario
+from glider_ros.ros.node_params import PROFILE_ENV
 
 SCENARIO = 'aligned_3d'
 #: the thesis' scenarios (still water, truth navigation, one dive)
@@ -37,17 +42,40 @@ _TIMER_KEYS = {'n': 'intervals', 'mean': 'mean_s', 'std': 'jitter_std_s', 'min':
                'max': 'max_s'}
 
 
+def _children_cpu() -> float:
+    """User + system CPU s of this process's finished children (and theirs)."""
+    use = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return use.ru_utime + use.ru_stime
+
+
 def mission(env: dict[str, str], *args: str, scenario: str = SCENARIO) -> tuple[dict, float]:
     """Run glider-mission --json with ``args``; return its summary and the whole run's wall
-    time (s: start-up, flight, shut-down)."""
+    time (s: start-up, flight, shut-down); the summary gains ``whole_cpu_s``, the CPU s of
+    the whole run (the runner and every node, start-up included)."""
     logs = Path(tempfile.mkdtemp(prefix='bench-graph-'))
-    t0 = time.monotonic()
+    t0, cpu0 = time.monotonic(), _children_cpu()
     out = subprocess.run([sys.executable, '-m', 'glider_ros.cli.mission', scenario, '--json',
                           '--logs', str(logs), *args], env=env, capture_output=True,
                          text=True, timeout=1200)
     if not out.stdout.strip():
         raise SystemExit(f'glider-mission failed ({out.returncode}):\n{out.stderr}')
-    return json.loads(out.stdout), time.monotonic() - t0
+    doc = json.loads(out.stdout)
+    doc['whole_cpu_s'] = _children_cpu() - cpu0
+    return doc, time.monotonic() - t0
+
+
+def cpu_per_period(doc: dict) -> dict[str, float]:
+    """CPU ms per control period of each node in flight (load-independent, unlike the factor):
+    its CPU fraction of the flight's wall time over the flight's periods."""
+    periods = max(doc['samples'], 1)
+    return {name: frac * doc['wall_time_s'] / periods * 1e3
+            for name, frac in doc['cpu_fraction'].items()}
+
+
+def messages_per_period(doc: dict) -> float:
+    """Messages recorded per control period (every topic of the bag)."""
+    counts = reader.topics(doc['bag'])
+    return sum(t.message_count for t in counts.values()) / max(doc['samples'], 1)
 
 
 def timer_stats(bag: Path) -> dict[str, dict[str, float]]:
@@ -71,29 +99,47 @@ def main() -> int:
     ap.add_argument('--skip-real-time', action='store_true')
     ap.add_argument('--scenarios', nargs='+', default=THESIS,
                     help='lockstep scenarios (default: the thesis ones, still water)')
+    ap.add_argument('--modes', nargs='+', default=['processes', 'composed'],
+                    choices=['processes', 'composed'], help='lockstep modes (default: both)')
+    ap.add_argument('--skip-extra', action='store_true',
+                    help=f'no {NAV_SCENARIO} (4 nodes) nor the run without the recorder')
+    ap.add_argument('--profile', type=Path, metavar='DIR',
+                    help='every node process writes a cProfile of its spin loop into DIR '
+                    '(<prog>-<pid>.prof, python -m pstats)')
     args = ap.parse_args()
     sc = load_scenario(SCENARIO)
     period = sc.timing.control_period
     nominal = {'simulator': period, 'controller': period,
                'guidance': sc.timing.guidance_period}
     with DomainLease() as lease:
-        env = lease.env
+        env = dict(lease.env)
+        if args.profile is not None:
+            args.profile.mkdir(parents=True, exist_ok=True)
+            env[PROFILE_ENV] = str(args.profile.resolve())
         if not args.skip_lockstep:
             print(f'lockstep, with the recorder (target >= {TARGET_RTF:.0f}x, aim 100x), '
                   f'load {os.getloadavg()[0]:.1f}:')
             print(f"  {'scenario':<20} {'mode':<10} {'sim s':>6} {'flight':>8} {'whole run':>10}"
-                  f"  samples")
-            runs_of = [(name, mode) for name in args.scenarios
-                       for mode in ('processes', 'composed')]
-            for name, mode in [*runs_of, (NAV_SCENARIO, '4 nodes')]:
+                  f" {'up+down':>7}  samples  msg/period  CPU ms/period in flight (node), "
+                  'whole run CPU ms/period')
+            runs_of = [(name, mode) for name in args.scenarios for mode in args.modes]
+            extra = [] if args.skip_extra else [(NAV_SCENARIO, '4 nodes')]
+            for name, mode in [*runs_of, *extra]:
                 runs = tempfile.mkdtemp(prefix='bench-graph-runs-')
-                extra = ('--composed',) if mode == 'composed' else ()
-                doc, whole = mission(env, '--runs', runs, '--no-analyze', *extra,
+                flags = ('--composed',) if mode == 'composed' else ()
+                doc, whole = mission(env, '--runs', runs, '--no-analyze', *flags,
                                      scenario=name)
                 sim = doc['metrics']['sim_time_s']
+                cpu = cpu_per_period(doc)
+                start = whole - doc['wall_time_s']
                 print(f"  {name:<20} {mode:<10} {sim:>6.0f} {doc['real_time_factor']:>7.0f}x "
-                      f"{sim / whole:>9.0f}x  {doc['samples']}/{doc['samples_expected']}",
-                      flush=True)
+                      f"{sim / whole:>9.0f}x {start:>7.1f}  {doc['samples']}/"
+                      f"{doc['samples_expected']}  {messages_per_period(doc):>5.1f}  "
+                      + ' '.join(f'{k} {v:.3f}' for k, v in cpu.items())
+                      + f" sum {sum(cpu.values()):.3f}, "
+                      f"{doc['whole_cpu_s'] / max(doc['samples'], 1) * 1e3:.3f}; "
+                      f"load {os.getloadavg()[0]:.1f}", flush=True)
+        if not args.skip_lockstep and not args.skip_extra:
             doc, _ = mission(env, '--no-record')
             print(f'lockstep {SCENARIO} without the recorder: {doc["real_time_factor"]:.0f}x; '
                   'CPU ' + ', '.join(f'{k} {v:.0%}' for k, v in doc['cpu_fraction'].items()))

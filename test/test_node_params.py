@@ -137,3 +137,25 @@ def test_mission_parameters_reach_every_node_over_the_scenario_file(
     assert got.info.time_limit == 900.0 and got.navigation.surface_at_waypoints
     assert declared(node_command('guidance', sc, '/glider', True, 0.0,
                                  ['guidance.d_max:=20.0'])).guidance.d_max == 50.0
+
+
+def test_lockstep_nodes_run_on_the_stamps_not_on_clock(tmp_path: Path) -> None:
+    """glider-mission's nodes other than the simulator: sim time (a /clock subscription) in
+    real time only; in lockstep ``use_sim_time:=false``, so /clock wakes none of them each
+    period (their default, without it, is true): one process each and composed alike."""
+    from glider_ros.model.scenario import load_scenario
+    from glider_ros.ros.graph import composed_command, node_command
+
+    sc = load_scenario('crosscurrent_short_3d')
+    names = ('simulator', 'navigator', 'controller', 'guidance')
+    for lockstep in (True, False):
+        want = f'use_sim_time:={str(not lockstep).lower()}'
+        for name in names:
+            cmd = node_command(name, sc, '/glider', lockstep, 0.0 if lockstep else 1.0)
+            assert (want in cmd) == (name != 'simulator'), (name, lockstep, cmd)
+        own = tmp_path / f'own_{lockstep}.yaml'
+        composed_command(names, sc, '/glider', lockstep, 0.0, own)
+        params = yaml.safe_load(own.read_text())
+        for name in names[1:]:
+            assert params[f'/**/{name}']['ros__parameters']['use_sim_time'] is not lockstep
+        assert 'use_sim_time' not in params['/**/simulator']['ros__parameters']

@@ -12,6 +12,7 @@ import numpy as np
 import yaml
 from PIL import Image
 
+from glider_ros.bag import reader
 from glider_ros.model.scenario import load_scenario
 from glider_ros.model.simulate import build_mission
 
@@ -52,6 +53,7 @@ def test_recorded_run_directory(ros_env: dict[str, str], tmp_path: Path) -> None
     assert counts['/glider/actuator_cmd'] >= doc['samples_expected'] - 1
     assert {p.stem for p in (run / 'logs').glob('*.log')} >= {'simulator', 'controller',
                                                              'guidance', 'recorder'}
+    _state_before_clock(run / 'bag')
 
     # the figures are real images, and the bag alone gives the headless metrics
     for name in FIGURES:
@@ -75,3 +77,23 @@ def test_recorded_run_directory(ros_env: dict[str, str], tmp_path: Path) -> None
     for key in ('target_reached_time_s', 'closest_approach_time_s', 'mission_time_s'):
         assert abs(ours[key] - doc['metrics'][key]) < 1e-6, key
     assert ours['outcome'] == doc['metrics']['outcome'] == ref['outcome'] == 'reached'
+
+
+def _state_before_clock(bag: Path, samples: int = 2000) -> None:
+    """Lockstep: the simulator publishes each sample's odom and internal_state (what the
+    controller and guidance step on) before its /clock (the recorder's only), by the DDS
+    source times of the first ``samples`` samples of the bag."""
+    sent: dict[str, dict[int, int]] = {'/clock': {}, '/glider/odom': {},
+                                       '/glider/internal_state': {}}
+    for m, msg in reader.iter_decoded(bag, list(sent)):
+        stamp = msg.clock if m.topic == '/clock' else msg.header.stamp
+        t_ns = stamp.sec * 1_000_000_000 + stamp.nanosec
+        sent[m.topic].setdefault(t_ns, m.publish_time_ns)  # a republished sample: the first
+        if len(sent['/clock']) >= samples:
+            break
+    # t = 0 is the idle sample, republished while the recorder was still matching topics
+    both = sorted(set(sent['/clock']) & set(sent['/glider/internal_state']) - {0})[:samples - 10]
+    assert len(both) > samples // 2
+    for t_ns in both:
+        assert sent['/glider/odom'][t_ns] <= sent['/glider/internal_state'][t_ns] \
+            <= sent['/clock'][t_ns], t_ns

@@ -15,7 +15,6 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
-from scipy.optimize import root
 
 from glider_ros.model.dynamics import momentum_from_rate, rhs3d
 from glider_ros.model.frames import quat_from_euler
@@ -315,6 +314,10 @@ def spiral_glide(
     z = np.array([straight.alpha, 0.0, straight.theta, 0.0, straight.r_p[0], free_a, free_b])
     fixed = {"r_p3": r_p3, key_b: V if V is not None else m_b}
     reached = 0.0
+    # imported here: scipy.optimize costs about 0.3 s of CPU to import, and a planar
+    # glider's processes (and the mission runner) never solve a spiral
+    from scipy.optimize import root
+
     for i in range(1, steps + 1):
         fixed[key_a] = target * i / steps
         sol = root(_spiral_residual, z, args=(veh, xi, fixed), method="hybr",

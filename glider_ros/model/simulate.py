@@ -37,7 +37,6 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.integrate import solve_ivp
 
 from glider_ros.model.control import (
     Command,
@@ -362,6 +361,8 @@ class ClosedLoop:
         sample's) with ``cmd`` held."""
         h, n = self.timing.control_period, self.timing.substeps
         if self.integrator == "dop853":
+            from scipy.integrate import solve_ivp  # the accuracy mode only: a costly import
+
             sol = solve_ivp(ivp_fun(self.veh, cmd.u, cmd.u4,
                                     planar=self.description.planar),
                             (0.0, h), np.asarray(x), method="DOP853", rtol=IVP_RTOL,

@@ -290,20 +290,29 @@ class SimulatorNode(GliderNode):
             pub.publish(msg)
 
     def publish_state(self) -> None:
-        """Publish /clock, the sensors (onboard navigation), odom, /tf, markers,
-        internal_state and battery of the current sample t_k."""
+        """Publish /clock, the sensors (onboard navigation), odom, internal_state, /tf,
+        markers and battery of the current sample t_k.
+
+        What the next step waits for goes first: in lockstep /clock (read by the recorder
+        only: the other nodes run on the stamps) follows internal_state, so the controller
+        (and 2D guidance) start on the sample one publish sooner; in real time /clock leads,
+        as the nodes' timers run on it.
+        """
         stamp = ns_to_stamp(self.t_ns())
         x3 = planar_to_3d(self.x) if self.planar else self.x
         self._clock.clock = stamp
-        self.pub_clock.publish(self._clock)
+        if not self.lockstep:
+            self.pub_clock.publish(self._clock)
         if self.sensors is not None:
             self._sense(stamp, x3)
         self.pub_odom.publish(odometry_from_state(x3, stamp, self.odom_frame, self.base_frame,
                                                   self._odom))
-        self.tf.publish(self._odom)
-        self.markers.on_state(self._odom)
         self.pub_internal.publish(internal_state_from_state(x3, self.sc.vehicle, self.u4,
                                                             stamp, self._internal))
+        if self.lockstep:
+            self.pub_clock.publish(self._clock)
+        self.tf.publish(self._odom)
+        self.markers.on_state(self._odom)
         assert self.loop.meter is not None
         self.pub_battery.publish(battery_to_msg(self.loop.meter, stamp, self.base_frame,
                                                 self._battery_msg))

@@ -272,10 +272,11 @@ def node_command(name: str, sc: Scenario, namespace: str, lockstep: bool, rtf: f
            '-p', f'lockstep:={str(lockstep).lower()}']
     if name == 'simulator':
         cmd += ['-p', f'real_time_factor:={float(rtf)!r}']
-    elif not lockstep:
-        # timers on sim time; in lockstep the state stamps carry sim time and a /clock
-        # subscription would only add a wake-up per period on the critical path
-        cmd += ['-p', 'use_sim_time:=true']
+    else:
+        # real time: timers on sim time; lockstep: the state stamps carry sim time, and a
+        # /clock subscription (rclpy's TimeSource) would only add a wake-up of every node
+        # per period, on the critical path (as the launch file: use_sim_time = not lockstep)
+        cmd += ['-p', f'use_sim_time:={str(not lockstep).lower()}']
     return [*cmd, *[a for p in extra for a in ('-p', p)]]
 
 
@@ -288,8 +289,7 @@ def composed_command(names: Sequence[str], sc: Scenario, namespace: str, lockste
     (``key:=value``) reach every node, as :func:`node_command`'s."""
     vehicle, scenario = sc.files
     own: dict[str, dict[str, object]] = {'simulator': {'real_time_factor': float(rtf)}}
-    if not lockstep:
-        own.update({n: {'use_sim_time': True} for n in names if n != 'simulator'})
+    own.update({n: {'use_sim_time': not lockstep} for n in names if n != 'simulator'})
     params_file.write_text(yaml.safe_dump(
         {f'/**/{n}': {'ros__parameters': p} for n, p in own.items() if n in names}))
     files = [a for f in (vehicle, scenario, *params_files, params_file)

@@ -390,6 +390,7 @@ def run_nodes(factories: Sequence[Callable[[], Node]], prog: str,
     def reason() -> str | None:
         return next((r for n in nodes if (r := getattr(n, 'exit_reason', None))), None)
 
+    profile = _profiler(prog)
     try:
         # spin_once in a loop, not spin(): rclpy 7.1's EventsExecutor.spin() ignores signals
         # and polls its timers at ~12 % CPU; this loop sees the flag and idles
@@ -398,6 +399,8 @@ def run_nodes(factories: Sequence[Callable[[], Node]], prog: str,
     except ExternalShutdownException:
         pass
     finally:
+        if profile is not None:
+            profile()
         for node in nodes:
             close = getattr(node, 'close', None)
             if close is not None:
@@ -415,6 +418,29 @@ def run_nodes(factories: Sequence[Callable[[], Node]], prog: str,
         print(f'{prog}: {why}', file=sys.stderr)
         return 2
     return 0
+
+
+#: environment variable naming a directory: every node process profiles its spin loop
+#: (cProfile) and writes ``<prog>-<pid>.prof`` there when it stops (bench/bench_graph.py
+#: ``--profile``; read with ``python -m pstats``)
+PROFILE_ENV = 'GLIDER_PROFILE'
+
+
+def _profiler(prog: str) -> Callable[[], None] | None:
+    """Start a cProfile of this process when ``$GLIDER_PROFILE`` is set; return what stops it
+    and writes the file (None: not profiling)."""
+    out = os.environ.get(PROFILE_ENV)
+    if not out:
+        return None
+    import cProfile
+
+    prof = cProfile.Profile()
+    prof.enable()
+
+    def done() -> None:
+        prof.disable()
+        prof.dump_stats(str(Path(out) / f'{prog}-{os.getpid()}.prof'))
+    return done
 
 
 #: every node declares every timeout of the graph (glider_ros.ros.timing.Timeouts)
