@@ -82,6 +82,8 @@ class MissionWatch(Node):
         # serialized samples (raw subscriptions: the runner must keep up with lockstep)
         self._raw_odom: list[bytes] = []
         self._raw_internal: list[bytes] = []
+        self._latest_raw: bytes | None = None  # the latest odom sample and its message
+        self._latest_msg: Odometry | None = None
         self._odom: dict[int, Odometry] = {}
         self._internal: dict[int, InternalState] = {}
         self._setpoints: list[GlideSetpoint] = []
@@ -227,9 +229,14 @@ class MissionWatch(Node):
     # ---------------------------------------------------------------- samples
 
     def _latest(self) -> Odometry | None:
+        """The latest odom sample, deserialized once (the flight loop asks several times
+        between two samples)."""
         if not self._raw_odom:
             return None
-        return deserialize_message(self._raw_odom[-1], Odometry)
+        raw = self._raw_odom[-1]
+        if raw is not self._latest_raw:
+            self._latest_raw, self._latest_msg = raw, deserialize_message(raw, Odometry)
+        return self._latest_msg
 
     def _decode(self) -> None:
         """Deserialize the samples received so far into stamp-keyed dicts."""

@@ -90,11 +90,14 @@ def track_from_messages(model: str, odometry: Sequence[Odometry],
     st_ns = [stamp_to_ns(m.header.stamp) for m in statuses]
     state = _latest(t_ns, st_ns, [m.mission_state for m in statuses],
                     MissionState.IDLE).astype(np.int64)
-    target = np.full((n, 3), np.nan)
-    for m in sorted(statuses, key=lambda m: stamp_to_ns(m.header.stamp)):
-        if m.target.header.frame_id:
-            p = m.target.point
-            target[t_ns >= stamp_to_ns(m.header.stamp)] = enu_to_ned((p.x, p.y, p.z))
+    # the target of the latest status that carries one (one search, not a pass per status:
+    # 2D guidance reports every period)
+    aimed = [m for m in statuses if m.target.header.frame_id]
+    aimed_ns = [stamp_to_ns(m.header.stamp) for m in aimed]
+    aimed_ned = [enu_to_ned((m.target.point.x, m.target.point.y, m.target.point.z))
+                 for m in aimed]
+    target = np.column_stack([_latest(t_ns, aimed_ns, [p[i] for p in aimed_ned], math.nan)
+                              for i in range(3)]).reshape(n, 3)
     last = max(statuses, key=lambda m: stamp_to_ns(m.header.stamp)) if statuses else None
     outcome, reason = mission_outcome(last, stop)
     miss = float(last.miss_distance) if last is not None else math.nan
