@@ -104,3 +104,32 @@ def test_linked_directory_is_refused(linked: str, tmp_path: Path,
     err = capsys.readouterr().err
     assert len(err.splitlines()) == 1 and 'symbolic link' in err, err
     assert list(elsewhere.iterdir()) == []
+
+
+def test_csv_writes_a_goal_uuid_as_hex(tmp_path: Path) -> None:
+    """A uint8[16] UUID (the follow_waypoints feedback's goal id) is a hex string in the CSV,
+    as in metrics.json (it was the bytes' repr, b'\\x8f...')."""
+    import csv
+
+    from glider_msgs.action import FollowWaypoints
+    from rclpy.qos import QoSProfile
+    from rclpy.serialization import serialize_message
+
+    from glider_ros.bag.analysis import write_csv
+    from glider_ros.bag.qos import qos_to_dict
+    from glider_ros.bag.writer import BagWriter
+
+    goal = bytes(range(0x80, 0x90))
+    bag = tmp_path / 'action'
+    with BagWriter(bag) as w:
+        topic = w.add_topic('/glider/follow_waypoints/_action/feedback',
+                            'glider_msgs/action/FollowWaypoints_FeedbackMessage',
+                            [qos_to_dict(QoSProfile(depth=10))])
+        msg = FollowWaypoints.Impl.FeedbackMessage()
+        msg.goal_id.uuid = list(goal)
+        msg.feedback.leg = 2
+        w.write(topic, serialize_message(msg), 1_000)
+    (path,) = write_csv(bag, tmp_path / 'csv')
+    with open(path, newline='') as f:
+        (row,) = list(csv.DictReader(f))
+    assert row['goal_id.uuid'] == goal.hex() and row['feedback.leg'] == '2'

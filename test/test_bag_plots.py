@@ -64,6 +64,20 @@ def test_truncated_mission_says_incomplete(planar: MissionSeries, tmp_path: Path
                                        'euler.png', 'report.png', 'energy.png']
 
 
+def test_state_of_charge_axis_reads_in_percent(planar: MissionSeries) -> None:
+    """A short mission's state of charge changes in the seventh digit: the axis reads the
+    percentages themselves (it read ticks of -8e-05 ... 0 under an offset of 90)."""
+    t = np.linspace(0.0, 160.0, 50)
+    worn = dataclasses.replace(planar, t_battery=t, battery_fraction=0.9 - 1e-8 * t,
+                               battery_power=np.full(50, 1.2))
+    fig = figures(worn, (10.0, 40.0))['energy.png']
+    fig.canvas.draw()
+    soc = next(ax for ax in fig.axes if ax.get_ylabel() == 'state of charge (%)')
+    ticks = [float(t.get_text().replace('\u2212', '-')) for t in soc.get_yticklabels()
+             if t.get_text()]
+    assert ticks and all(89.99 < v <= 90.01 for v in ticks)
+
+
 def test_long_missions_are_in_hours(planar: MissionSeries) -> None:
     assert figures(planar, None)['euler.png'].axes[-1].get_xlabel() == 'time (s)'
     stretch = 200.0  # 160 s -> 8.9 h

@@ -4,6 +4,7 @@ mid-sweep, --resume, the same seed giving the identical Parquet table."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import signal
@@ -134,6 +135,23 @@ def test_noise_seeds_fly_on_the_scalar_loop_and_say_so(tmp_path: Path) -> None:
     assert run_one(sweep, 0, draws[0]) == rows[0]
 
 
+def test_a_noise_seed_is_an_integer_in_the_rows_and_the_table(tmp_path: Path) -> None:
+    """``sensors.seed`` drawn as integers stays an int (it was stored as 734.0)."""
+    from glider_ros.sweep.results import read_table, write_table
+
+    sweep = load_sweep(sweep_file(tmp_path, samples=3,
+                                  extra="  sensors.seed: {integers: [1, 1000]}\n"))
+    assert sweep.integer_columns == ("sensors.seed",)
+    seeds = [v[2][0] for v in sweep.draws()]
+    assert all(type(seed) is int for seed in seeds), seeds
+    rows = [{"run": i, **dict(zip(sweep.columns, (x for vs in v for x in vs), strict=True))}
+            for i, v in enumerate(sweep.draws())]
+    write_table(tmp_path / "t.parquet", rows, sweep.columns, sweep.integer_columns)
+    table = read_table(tmp_path / "t.parquet")
+    assert str(table.schema.field("sensors.seed").type) == "int64"
+    assert table.column("sensors.seed").to_pylist() == seeds
+
+
 def test_wilson_interval() -> None:
     lo, hi = wilson_interval(8, 10)
     assert lo == pytest.approx(0.4902, abs=1e-4) and hi == pytest.approx(0.9433, abs=1e-4)
@@ -229,6 +247,40 @@ def _wait_rows(journal: Path, n: int, proc: subprocess.Popen, timeout: float) ->
         assert proc.poll() is None, "the sweep ended before the kill"
         assert time.monotonic() < deadline, f"fewer than {n} rows in {timeout} s"
         time.sleep(0.1)
+
+
+def test_ctrl_c_is_one_line_and_status_130(tmp_path: Path) -> None:
+    """Ctrl-C (SIGINT to the whole process group, the local cluster's workers too) mid-sweep:
+    one line on stderr and 130 (the workers printed a distributed.nanny CancelledError
+    traceback each before it), nothing left running, the finished runs in the journal."""
+    f = sweep_file(tmp_path, samples=200, loop="scalar")  # ~1 s a run: still running
+    out = tmp_path / "out"
+    with open(tmp_path / "err.txt", "w") as err:
+        proc = subprocess.Popen(  # as a shell starts it: SIGINT not ignored
+            [str(BIN / "glider-sweep"), str(f), "--out", str(out), "--workers", "2",
+             "--chunk", "1", "--quiet"], stdout=subprocess.DEVNULL, stderr=err,
+            start_new_session=True,
+            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+        try:
+            _wait_rows(out / JOURNAL, 2, proc, timeout=240)
+            os.killpg(proc.pid, signal.SIGINT)
+            assert proc.wait(timeout=120) == 130
+        finally:
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    assert (tmp_path / "err.txt").read_text().splitlines() == [
+        "glider-sweep: interrupted; the finished runs are in the journal: continue with "
+        "--resume"]
+    deadline = time.monotonic() + 30
+    while True:  # the cluster's processes (the same group) end with it
+        try:
+            os.killpg(proc.pid, 0)
+        except ProcessLookupError:
+            break
+        assert time.monotonic() < deadline, "a process of the sweep outlived it"
+        time.sleep(0.2)
+    assert (out / JOURNAL).read_text().splitlines()
 
 
 def test_worker_killed_mid_sweep_loses_and_doubles_nothing(tmp_path: Path, node_process) -> None:

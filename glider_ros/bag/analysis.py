@@ -615,6 +615,8 @@ def _flatten(prefix: str, value: Any, out: dict[str, Any]) -> None:
     if slots:
         for name in slots:
             _flatten(f'{prefix}.{name}' if prefix else name, getattr(value, name), out)
+    elif isinstance(value, (bytes, bytearray)):  # a uint8 array (a UUID): hex, as goal ids
+        out[prefix] = value.hex()
     elif isinstance(value, (list, tuple)):
         for k, item in enumerate(value):
             _flatten(f'{prefix}[{k}]', item, out)
@@ -624,8 +626,9 @@ def _flatten(prefix: str, value: Any, out: dict[str, Any]) -> None:
 
 def write_csv(bag: str | os.PathLike[str], out_dir: Path,
               topic_names: Iterable[str] | None = None) -> list[Path]:
-    """One CSV per topic (log/publish time in ns, then every field flattened), each
-    renamed into place once complete; ``out_dir`` must not be a symbolic link."""
+    """One CSV per topic (log/publish time in ns, then every field flattened; a uint8
+    array such as a goal's UUID as hex), each renamed into place once complete;
+    ``out_dir`` must not be a symbolic link."""
     if out_dir.is_symlink():
         raise ValueError(f'{out_dir} is a symbolic link: refusing to write through it')
     out_dir.mkdir(parents=True, exist_ok=True)

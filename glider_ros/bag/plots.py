@@ -508,6 +508,7 @@ def energy_figure(s: MissionSeries, metrics: dict[str, Any], evts: Sequence[Even
             ax2.axhline(100.0 * limit, color='tab:red', ls='--', lw=1.0,
                         label=f'mission limit {100.0 * limit:g} %')
         ax2.set_ylabel('state of charge (%)')
+        ax2.ticklabel_format(axis='y', useOffset=False)  # 99.98 %, not 1e-2 + 99.97
         ax2.legend(fontsize=8, loc='lower left')
         power = ax2.twinx()
         power.plot(s.t_battery / scale, s.battery_power, color='tab:grey', lw=0.6)

@@ -101,18 +101,21 @@ class Journal:
             self._fh = None
 
 
-def _schema(columns: Sequence[str]) -> pa.Schema:
+def _schema(columns: Sequence[str], integers: Sequence[str] = ()) -> pa.Schema:
     track = pa.list_(pa.float64())
     return pa.schema(
-        [("run", pa.int64())] + [(c, pa.float64()) for c in columns]
+        [("run", pa.int64())]
+        + [(c, pa.int64() if c in integers else pa.float64()) for c in columns]
         + [("outcome", pa.string()), ("error", pa.string()), ("loop", pa.string())]
         + [(c, pa.float64()) for c in METRIC_COLUMNS]
         + [("track_north", track), ("track_east", track), ("track_depth", track)])
 
 
-def write_table(path: Path, rows: Iterable[dict[str, Any]], columns: Sequence[str]) -> None:
-    """The results table (rows sorted by run) to ``path``, atomically."""
-    schema = _schema(columns)
+def write_table(path: Path, rows: Iterable[dict[str, Any]], columns: Sequence[str],
+                integers: Sequence[str] = ()) -> None:
+    """The results table (rows sorted by run) to ``path``, atomically; the sampled
+    ``integers`` columns (noise seeds) as int64."""
+    schema = _schema(columns, integers)
     ordered = sorted(rows, key=lambda r: int(r["run"]))
     table = pa.Table.from_pylist([{f.name: r.get(f.name) for f in schema} for r in ordered],
                                  schema=schema)

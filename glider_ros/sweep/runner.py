@@ -9,14 +9,17 @@ is counted once. A task that keeps killing workers (``KilledWorker``) becomes fa
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import hashlib
 import json
 import logging
 import math
 import os
+import signal
+import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -118,6 +121,21 @@ def _failed_rows(sweep: Sweep, chunk: list[tuple[int, Any]], err: str) -> list[d
     return rows
 
 
+@contextlib.contextmanager
+def _workers_leave_ctrl_c() -> Iterator[None]:
+    """SIGINT ignored while the local cluster's processes start (they inherit it): Ctrl-C
+    reaches the whole process group, and this process alone answers it (it closes the
+    cluster); a worker killed by it printed a traceback before the one-line message."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
 def _connect(scheduler: str | None, workers: int, timeout: float) -> tuple[Any, Any]:
     """(client, cluster or None)."""
     from distributed import Client, LocalCluster
@@ -130,8 +148,9 @@ def _connect(scheduler: str | None, workers: int, timeout: float) -> tuple[Any, 
             raise SchedulerUnreachableError(
                 f"cannot reach the Dask scheduler at {scheduler} within {timeout:g} s "
                 f"({msg})") from None
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                           dashboard_address=None, silence_logs=logging.ERROR)
+    with _workers_leave_ctrl_c():
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                               dashboard_address=None, silence_logs=logging.ERROR)
     try:
         return Client(cluster, set_as_default=False), cluster
     except BaseException:
@@ -216,7 +235,7 @@ def execute(sweep: Sweep, out: Path, *, scheduler: str | None = None,
     wall = time.perf_counter() - t0
     rows = [journal.rows[i] for i in sorted(journal.rows)]
     planar = sweep.base.get("scenario", {}).get("model") == "planar"
-    write_table(out / TABLE, rows, sweep.columns)
+    write_table(out / TABLE, rows, sweep.columns, sweep.integer_columns)
     head = {
         "sweep_file": str(sweep.file), "scenario": sweep.scenario, "samples": sweep.samples,
         "seed": sweep.seed, "loop": sweep.loop, "workers": n_workers,

@@ -337,11 +337,17 @@ class Sweep:
         """Sampled-parameter columns of the results table, in file order."""
         return tuple(c for p in self.parameters for c in p.columns)
 
+    @property
+    def integer_columns(self) -> tuple[str, ...]:
+        """The columns drawn as ``integers`` (a noise seed): int in the rows and the table."""
+        return tuple(c for p in self.parameters if "integers" in p.spec for c in p.columns)
+
     def draws(self) -> list[tuple[tuple[float, ...], ...]]:
-        """Per run, per parameter, the drawn values (reproducible from ``seed``)."""
-        per_param = [p.draw(self.samples, self.seed, _base_value(self.base, p))
-                     for p in self.parameters]
-        return [tuple(tuple(float(v) for v in arr[i]) for arr in per_param)
+        """Per run, per parameter, the drawn values (reproducible from ``seed``; ints for
+        an ``integers`` parameter)."""
+        per_param = [(p.draw(self.samples, self.seed, _base_value(self.base, p)),
+                      int if "integers" in p.spec else float) for p in self.parameters]
+        return [tuple(tuple(kind(v) for v in arr[i]) for arr, kind in per_param)
                 for i in range(self.samples)]
 
     def merged_for(self, values: tuple[tuple[float, ...], ...]) -> dict[str, Any]:
