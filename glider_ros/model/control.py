@@ -34,6 +34,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from glider_ros.model.description import MODEL_3D as X3
+from glider_ros.model.description import MODEL_PLANAR as X2
 from glider_ros.model.dynamics import (
     mass_accel_gain3d,
     mass_accel_gain_planar,
@@ -262,7 +263,8 @@ def locked_command(x: Sequence[float], veh: Vehicle, model: str, period: float) 
         om = (-d1 / period, -d2 / period, -d3 / period)
         Z, F = closed_form_fz3d(x, veh)
         u = _solve3(F, (om[0] - Z[0], om[1] - Z[1], om[2] - Z[2]))  # eq. 3.18
-        r_hold = (x[13], x[14], x[15])
+        r1, r2, r3 = x[X3.r_p]
+        r_hold = (r1, r2, r3)
     return Command(u, 0.0, r_hold, om)
 
 
@@ -329,7 +331,7 @@ class Controller:
         q0, q1, q2, q3 = x[X3.quaternion]
         psi = math.atan2(2.0 * (q0 * q3 + q1 * q2), 1.0 - 2.0 * (q2 * q2 + q3 * q3))
         r1d, r2d, r3d, m_bd = self._targets(sp, psi)
-        w1, w2, w3, v1, v2, v3, r1, r2, r3, p1, p2, p3, m_b = x[X3.rates.start:]
+        w1, w2, w3, v1, v2, v3, r1, r2, r3, p1, p2, p3, m_b = x[X3.body]
         mbar = self.veh.m_bar
         d1 = p1 / mbar - v1 - (w2 * r3 - w3 * r2)  # eq. 2.7
         d2 = p2 / mbar - v2 - (w3 * r1 - w1 * r3)
@@ -404,7 +406,7 @@ def _reduced_to_state3d(z: Sequence[float], psi: float) -> tuple[float, ...]:
 def _state3d_to_reduced(x: Sequence[float], with_psi: bool) -> list[float]:
     psi, theta, phi = euler_from_quat(x[X3.quaternion])
     head = [phi, theta, psi] if with_psi else [phi, theta]
-    return [*head, *x[X3.rates.start:]]
+    return [*head, *x[X3.body]]
 
 
 def closed_loop_eigenvalues(
@@ -423,8 +425,9 @@ def closed_loop_eigenvalues(
     """
     ctrl = Controller(veh, cfg, model)
     if model == "planar":
-        z0 = list(x_eq[2:])
-        head = tuple(float(c) for c in x_eq[:2])
+        after = X2.position.stop  # the loop does not act on (x, z)
+        z0 = list(x_eq[after:])
+        head = tuple(float(c) for c in x_eq[X2.position])
 
         def to_x(z: Sequence[float]) -> tuple[float, ...]:
             return (*head, *z)
@@ -432,15 +435,15 @@ def closed_loop_eigenvalues(
         def cont(z: Sequence[float]) -> list[float]:
             x = to_x(z)
             c = ctrl.command(x, sp)
-            return list(rhs_planar(0.0, x, c.u[0], c.u[2], c.u4, veh)[2:])
+            return list(rhs_planar(0.0, x, c.u[0], c.u[2], c.u4, veh)[after:])
 
         def disc(z: Sequence[float]) -> list[float]:
             x = to_x(z)
             c = ctrl.command(x, sp)
-            return list(step_planar(x, c.u[0], c.u[2], c.u4, period, substeps, veh)[2:])
+            return list(step_planar(x, c.u[0], c.u[2], c.u4, period, substeps, veh)[after:])
     else:
         with_psi = sp.hold_heading
-        psi0 = euler_from_quat(x_eq[3:7])[0]
+        psi0 = euler_from_quat(x_eq[X3.quaternion])[0]
         z0 = _state3d_to_reduced(x_eq, with_psi)
 
         def cont(z: Sequence[float]) -> list[float]:
@@ -450,7 +453,7 @@ def closed_loop_eigenvalues(
             phi, theta = z[0], z[1]
             rates = euler_rates(phi, theta, x[X3.rates])
             head = [rates[0], rates[1], rates[2]] if with_psi else [rates[0], rates[1]]
-            return [*head, *d[X3.rates.start:]]
+            return [*head, *d[X3.body]]
 
         def disc(z: Sequence[float]) -> list[float]:
             x = _reduced_to_state3d(z, psi0)

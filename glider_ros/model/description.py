@@ -1,10 +1,11 @@
 """One description per model ('3d', 'planar'): state size, named fields, right-hand side,
-step, depth, speed and the conversion to/from the 3D state.
+step, depth, speed, body rate, NED position and the conversion to/from the 3D state.
 
 Code that works for both models asks :func:`describe` instead of branching on the model
 name. The named slices (``position``, ``quaternion``, ``rates``, ``velocity``, ``r_p``,
-``p_p``, ``m_b``) index the layouts of docs/CONTRACT.md; a field the plane does not have
-(the quaternion) is ``None`` there.
+``p_p``, ``m_b``, ``body``) are those of :mod:`glider_ros.model.dynamics` (``X3_*``,
+``X2_*``) and index the layouts of docs/CONTRACT.md and of their derivatives; a field the
+plane does not have (the quaternion) is ``None`` there.
 """
 
 from __future__ import annotations
@@ -19,6 +20,23 @@ from glider_ros.model.dynamics import (
     N_STATE_PLANAR,
     STATE_3D_NAMES,
     STATE_PLANAR_NAMES,
+    X2_BODY,
+    X2_DEPTH,
+    X2_M_B,
+    X2_P_P,
+    X2_POSITION,
+    X2_R_P,
+    X2_RATES,
+    X2_VELOCITY,
+    X3_BODY,
+    X3_DEPTH,
+    X3_M_B,
+    X3_P_P,
+    X3_POSITION,
+    X3_QUATERNION,
+    X3_R_P,
+    X3_RATES,
+    X3_VELOCITY,
     State,
     planar_from_state3d,
     rhs3d_current,
@@ -46,6 +64,7 @@ class ModelDescription:
     p_p: slice  # movable-mass momentum (kg m/s, body)
     m_b: int  # ballast mass (kg)
     depth_index: int  # z (m, down)
+    body: slice  # Ω, v, r_P, P_P, m_b: everything after the pose (position, attitude)
 
     @property
     def planar(self) -> bool:
@@ -59,6 +78,18 @@ class ModelDescription:
     def speed(self, x: Sequence[float]) -> float:
         """Speed through the water |v| (m/s)."""
         return math.sqrt(sum(c * c for c in x[self.velocity]))
+
+    def rate(self, x: Sequence[float]) -> float:
+        """Body angular rate |Ω| (rad/s)."""
+        return math.sqrt(sum(c * c for c in x[self.rates]))
+
+    def ned(self, x: Sequence[float]) -> tuple[float, float, float]:
+        """Position (north, east, down) (m); the plane is the x–z plane (east = 0)."""
+        if self.planar:
+            north, down = x[self.position]
+            return north, 0.0, down
+        north, east, down = x[self.position]
+        return north, east, down
 
     def to_3d(self, x: Sequence[float]) -> State:
         """The state as X3 (the plane embedded at y = 0, ψ = 0)."""
@@ -91,13 +122,13 @@ class ModelDescription:
 
 
 MODEL_3D = ModelDescription(
-    "3d", N_STATE_3D, STATE_3D_NAMES, position=slice(0, 3), quaternion=slice(3, 7),
-    rates=slice(7, 10), velocity=slice(10, 13), r_p=slice(13, 16), p_p=slice(16, 19), m_b=19,
-    depth_index=2)
+    "3d", N_STATE_3D, STATE_3D_NAMES, position=X3_POSITION, quaternion=X3_QUATERNION,
+    rates=X3_RATES, velocity=X3_VELOCITY, r_p=X3_R_P, p_p=X3_P_P, m_b=X3_M_B,
+    depth_index=X3_DEPTH, body=X3_BODY)
 MODEL_PLANAR = ModelDescription(
-    "planar", N_STATE_PLANAR, STATE_PLANAR_NAMES, position=slice(0, 2), quaternion=None,
-    rates=slice(3, 4), velocity=slice(4, 6), r_p=slice(6, 8), p_p=slice(8, 10), m_b=10,
-    depth_index=1)
+    "planar", N_STATE_PLANAR, STATE_PLANAR_NAMES, position=X2_POSITION, quaternion=None,
+    rates=X2_RATES, velocity=X2_VELOCITY, r_p=X2_R_P, p_p=X2_P_P, m_b=X2_M_B,
+    depth_index=X2_DEPTH, body=X2_BODY)
 _MODELS = {m.name: m for m in (MODEL_3D, MODEL_PLANAR)}
 
 

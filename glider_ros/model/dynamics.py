@@ -64,6 +64,25 @@ __all__ = [
     "N_STATE_PLANAR",
     "STATE_3D_NAMES",
     "STATE_PLANAR_NAMES",
+    "X2_BODY",
+    "X2_DEPTH",
+    "X2_M_B",
+    "X2_POSITION",
+    "X2_P_P",
+    "X2_RATES",
+    "X2_R_P",
+    "X2_THETA",
+    "X2_VELOCITY",
+    "X3_BODY",
+    "X3_DEPTH",
+    "X3_M_B",
+    "X3_POSE",
+    "X3_POSITION",
+    "X3_P_P",
+    "X3_QUATERNION",
+    "X3_RATES",
+    "X3_R_P",
+    "X3_VELOCITY",
     "Hydro",
     "hydrodynamics",
     "ivp_fun",
@@ -92,6 +111,28 @@ STATE_PLANAR_NAMES = (
 )  # fmt: skip
 N_STATE_3D = len(STATE_3D_NAMES)
 N_STATE_PLANAR = len(STATE_PLANAR_NAMES)
+
+# Named fields of X3 and X2; a derivative dX/dt has its state's layout. Slices are module
+# constants: indexing with one costs what a literal ``x[13:16]`` does.
+X3_POSITION = slice(0, 3)  # x, y, z (m, NED)
+X3_QUATERNION = slice(3, 7)  # q0..q3, body → NED, scalar first
+X3_RATES = slice(7, 10)  # Ω1, Ω2, Ω3 (rad/s, body)
+X3_VELOCITY = slice(10, 13)  # v1, v2, v3 (m/s, body, through the water)
+X3_R_P = slice(13, 16)  # movable-mass position (m, body)
+X3_P_P = slice(16, 19)  # movable-mass momentum (kg m/s, body)
+X3_M_B = 19  # ballast mass (kg)
+X3_DEPTH = 2  # z (m, down)
+X3_POSE = slice(0, 7)  # position and quaternion (what odometry carries)
+X3_BODY = slice(7, 20)  # Ω, v, r_P, P_P, m_b: everything after the pose
+X2_POSITION = slice(0, 2)  # x, z (m; x north, z down)
+X2_THETA = 2  # pitch θ (rad)
+X2_RATES = slice(3, 4)  # Ω2 (rad/s)
+X2_VELOCITY = slice(4, 6)  # v1, v3 (m/s)
+X2_R_P = slice(6, 8)  # r_P1, r_P3 (m)
+X2_P_P = slice(8, 10)  # P_P1, P_P3 (kg m/s)
+X2_M_B = 10  # ballast mass (kg)
+X2_DEPTH = 1  # z (m, down)
+X2_BODY = slice(3, 11)  # Ω2, v, r_P, P_P, m_b: everything after the pose
 
 State = tuple[float, ...]  # a state X3 or X2, or its derivative, as plain floats
 
@@ -280,13 +321,14 @@ def rhs3d_current(
     current only the position rate changes (exact Galilean invariance).
     """
     d = rhs3d(t, x, u, u4, veh)
-    v_c, dv_dt, g = current.sample(t, x[0], x[1], x[2])  # g: horizontal rows of ∇v_c
+    v_c, dv_dt, g = current.sample(t, *x[X3_POSITION])  # g: horizontal rows of ∇v_c
     c1, c2 = v_c
+    w1, w2, w3 = d[X3_POSITION]  # R v_r, the velocity through the water in NED
     if current.steady_uniform:
-        return (d[0] + c1, d[1] + c2, *d[2:])
-    q0, q1, q2, q3 = x[3], x[4], x[5], x[6]
-    r1, r2, r3, m_b = x[13], x[14], x[15], x[19]
-    w1, w2, w3 = d[0], d[1], d[2]  # R v_r, the velocity through the water in NED
+        return (w1 + c1, w2 + c2, w3, *d[X3_POSITION.stop:])
+    q0, q1, q2, q3 = x[X3_QUATERNION]
+    r1, r2, r3 = x[X3_R_P]
+    m_b = x[X3_M_B]
     # horizontal water: the third rows of ∇v_c, a_w and δ are zero
     aw1 = dv_dt[0] + g[0] * c1 + g[1] * c2  # a_w = ∂v_c/∂t + (∇v_c) v_c
     aw2 = dv_dt[1] + g[3] * c1 + g[4] * c2
@@ -305,16 +347,18 @@ def rhs3d_current(
     m0 = m0_fixed + m_b  # eq. 2.2
     solid = m_b + mbar
     E1, E2, E3 = A1 + B1, A2 + B2, A3 + B3  # a_f = a_w + δ in the body
+    dw1, dw2, dw3 = d[X3_RATES]
+    dv1, dv2, dv3 = d[X3_VELOCITY]
     return (
         w1 + c1, w2 + c2, w3,
-        d[3], d[4], d[5], d[6],
-        d[7] - mbar * (r2 * E3 - r3 * E2) / J1,
-        d[8] - mbar * (r3 * E1 - r1 * E3) / J2,
-        d[9] - mbar * (r1 * E2 - r2 * E1) / J3,
-        d[10] - (m0 * A1 + (m1 + solid) * B1) / m1,
-        d[11] - (m0 * A2 + (m2 + solid) * B2) / m2,
-        d[12] - (m0 * A3 + (m3 + solid) * B3) / m3,
-        *d[13:],
+        *d[X3_QUATERNION],
+        dw1 - mbar * (r2 * E3 - r3 * E2) / J1,
+        dw2 - mbar * (r3 * E1 - r1 * E3) / J2,
+        dw3 - mbar * (r1 * E2 - r2 * E1) / J3,
+        dv1 - (m0 * A1 + (m1 + solid) * B1) / m1,
+        dv2 - (m0 * A2 + (m2 + solid) * B2) / m2,
+        dv3 - (m0 * A3 + (m3 + solid) * B3) / m3,
+        *d[X3_R_P.start:],  # ṙ_P, Ṗ_P, ṁ_b unchanged
     )
 
 
@@ -326,12 +370,14 @@ def rhs_planar_current(
     plane (x north). The current's northward component is the along-track one; the
     scenario refuses a cross-plane component for the planar model."""
     d = rhs_planar(t, x, u1, u3, u4, veh)
-    s = current.sample(t, x[0], 0.0, x[1])
+    north, depth = x[X2_POSITION]
+    s = current.sample(t, north, 0.0, depth)
     c1 = s.v[0]
+    w1, w3 = d[X2_POSITION]
     if current.steady_uniform:
-        return (d[0] + c1, *d[1:])
-    theta, r1, r3, m_b = x[2], x[6], x[7], x[10]
-    w1, w3 = d[0], d[1]
+        return (w1 + c1, w3, *d[X2_POSITION.stop:])
+    theta, m_b = x[X2_THETA], x[X2_M_B]
+    r1, r3 = x[X2_R_P]
     g = s.grad
     aw1 = s.dv_dt[0] + g[0] * c1  # a_w (horizontal)
     dl1 = g[0] * w1 + g[2] * w3  # δ
@@ -341,12 +387,14 @@ def rhs_planar_current(
     m1, _, m3, _, J2, _, mbar, m0_fixed = veh.coeffs[:8]
     m0 = m0_fixed + m_b  # eq. 2.2
     solid = m_b + mbar
+    (dw2,) = d[X2_RATES]
+    dv1, dv3 = d[X2_VELOCITY]
     return (
-        w1 + c1, w3, d[2],
-        d[3] - mbar * (r3 * (A1 + B1) - r1 * (A3 + B3)) / J2,
-        d[4] - (m0 * A1 + (m1 + solid) * B1) / m1,
-        d[5] - (m0 * A3 + (m3 + solid) * B3) / m3,
-        *d[6:],
+        w1 + c1, w3, d[X2_THETA],
+        dw2 - mbar * (r3 * (A1 + B1) - r1 * (A3 + B3)) / J2,
+        dv1 - (m0 * A1 + (m1 + solid) * B1) / m1,
+        dv3 - (m0 * A3 + (m3 + solid) * B3) / m3,
+        *d[X2_R_P.start:],  # ṙ_P, Ṗ_P, ṁ_b unchanged
     )
 
 
@@ -355,7 +403,10 @@ def rhs_planar_current(
 
 def r_p_dot3d(x: Sequence[float], veh: Vehicle) -> tuple[float, float, float]:
     """Movable-mass velocity ṙ_P = P_P/m̄ − v − Ω × r_P (m/s, body), eq. 2.7."""
-    w1, w2, w3, v1, v2, v3, r1, r2, r3, p1, p2, p3 = x[7:19]
+    w1, w2, w3 = x[X3_RATES]
+    v1, v2, v3 = x[X3_VELOCITY]
+    r1, r2, r3 = x[X3_R_P]
+    p1, p2, p3 = x[X3_P_P]
     mbar = veh.m_bar
     return (
         p1 / mbar - v1 - (w2 * r3 - w3 * r2),
@@ -395,11 +446,11 @@ def mass_accel_affine3d(
     F : 3×3 nested tuple (1/kg), symmetric positive definite
     """
     d = rhs3d(0.0, x, (0.0, 0.0, 0.0), 0.0, veh)
-    w1, w2, w3 = x[7:10]
-    r1, r2, r3 = x[13:16]
-    dw1, dw2, dw3 = d[7:10]
-    dv1, dv2, dv3 = d[10:13]
-    rd1, rd2, rd3 = d[13:16]
+    w1, w2, w3 = x[X3_RATES]
+    r1, r2, r3 = x[X3_R_P]
+    dw1, dw2, dw3 = d[X3_RATES]
+    dv1, dv2, dv3 = d[X3_VELOCITY]
+    rd1, rd2, rd3 = d[X3_R_P]
     Z = (
         -dv1 - (dw2 * r3 - dw3 * r2) - (w2 * rd3 - w3 * rd2),
         -dv2 - (dw3 * r1 - dw1 * r3) - (w3 * rd1 - w1 * rd3),
@@ -419,8 +470,8 @@ def mass_accel_affine_planar(
     F : 2×2 nested tuple (1/kg), eq. 3.29
     """
     d = rhs_planar(0.0, x, 0.0, 0.0, 0.0, veh)
-    w2, r1, r3 = x[3], x[6], x[7]
-    dw2, dv1, dv3, rd1, rd3 = d[3], d[4], d[5], d[6], d[7]
+    (w2,), (r1, r3) = x[X2_RATES], x[X2_R_P]
+    (dw2,), (dv1, dv3), (rd1, rd3) = d[X2_RATES], d[X2_VELOCITY], d[X2_R_P]
     Z = (-dv1 - dw2 * r3 - w2 * rd3, -dv3 + dw2 * r1 + w2 * rd1)  # eqs. 3.24, 3.25
     return Z, mass_accel_gain_planar(r1, r3, veh)
 
@@ -488,9 +539,9 @@ def state3d_from_planar(x2: Sequence[float], y: float = 0.0, psi: float = 0.0) -
 
 def planar_from_state3d(x3: Sequence[float]) -> State:
     """Project an X3 in the x–z plane (ψ = φ = 0) to X2; θ from the quaternion."""
-    x = [float(c) for c in x3]
-    theta = 2.0 * math.atan2(x[5], x[3])
-    return (x[0], x[2], theta, x[8], x[10], x[12], x[13], x[15], x[16], x[18], x[19])
+    (x, _, z, q0, _, q2, _, _, w2, _, v1, _, v3,
+     r1, _, r3, p1, _, p3, m_b) = (float(c) for c in x3)  # fmt: skip
+    return (x, z, 2.0 * math.atan2(q2, q0), w2, v1, v3, r1, r3, p1, p3, m_b)
 
 
 def rhs3d_array(

@@ -16,7 +16,14 @@ from typing import Any
 
 import numpy as np
 
-from glider_ros.model.dynamics import momentum_from_rate, rhs3d
+from glider_ros.model.dynamics import (
+    X3_BODY,
+    X3_DEPTH,
+    X3_RATES,
+    X3_VELOCITY,
+    momentum_from_rate,
+    rhs3d,
+)
 from glider_ros.model.frames import quat_from_euler
 from glider_ros.model.params import GliderConfigError, Vehicle
 
@@ -112,7 +119,7 @@ class Equilibrium:
 def steady_residual(eq: Equilibrium, veh: Vehicle) -> float:
     """Max |derivative| of Ω, v, r_P, P_P, m_b of ``rhs3d`` at ``eq`` with u = 0, u4 = 0."""
     d = rhs3d(0.0, eq.state3d(), (0.0, 0.0, 0.0), 0.0, veh)
-    return max(abs(c) for c in d[7:])
+    return max(abs(c) for c in d[X3_BODY])
 
 
 # --------------------------------------------------------------------------- straight
@@ -262,7 +269,7 @@ def _spiral_residual(z: Sequence[float], veh: Vehicle, xi: float, fixed: dict[st
     eq = _spiral_state(z, veh, xi, fixed)
     d = rhs3d(0.0, eq.state3d(), (0.0, 0.0, 0.0), 0.0, veh)
     # Ω̇ = 0, v̇ = 0 (eqs. 3.13/3.14 for this model) and the glide angle: ż = −V sin ξ
-    return [*d[7:13], d[2] / eq.V + math.sin(xi)]
+    return [*d[X3_RATES], *d[X3_VELOCITY], d[X3_DEPTH] / eq.V + math.sin(xi)]
 
 
 def spiral_glide(

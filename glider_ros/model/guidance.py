@@ -50,6 +50,7 @@ from typing import Any
 
 from glider_ros.model.current import Current
 from glider_ros.model.current_guidance import band_mean_current, crab_course, ground_path_angle
+from glider_ros.model.dynamics import X3_QUATERNION
 from glider_ros.model.frames import wrap_angle
 from glider_ros.model.outcome import Outcome, OutcomeReason
 from glider_ros.model.params import NON_NEGATIVE, POSITIVE, GliderConfigError, param
@@ -537,8 +538,8 @@ class Guidance3D(_GuidanceBase):
 
     @staticmethod
     def yaw(state: Any) -> float:
-        """NED yaw ψ (rad) of the quaternion in X3[3:7] (thesis eq. 2.11 convention)."""
-        q0, q1, q2, q3 = float(state[3]), float(state[4]), float(state[5]), float(state[6])
+        """NED yaw ψ (rad) of the quaternion of X3 (thesis eq. 2.11 convention)."""
+        q0, q1, q2, q3 = (float(c) for c in state[X3_QUATERNION])
         return math.atan2(2.0 * (q0 * q3 + q1 * q2), 1.0 - 2.0 * (q2 * q2 + q3 * q3))
 
     def course(self, state: Any) -> float:

@@ -13,7 +13,16 @@ from collections.abc import Callable, Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from glider_ros.model.dynamics import N_STATE_3D, N_STATE_PLANAR, State, rhs3d, rhs_planar
+from glider_ros.model.dynamics import (
+    N_STATE_3D,
+    N_STATE_PLANAR,
+    X3_BODY,
+    X3_POSITION,
+    X3_QUATERNION,
+    State,
+    rhs3d,
+    rhs_planar,
+)
 from glider_ros.model.params import Vehicle
 
 __all__ = ["from_array", "rk4_timed", "step3d", "step_planar", "to_array"]
@@ -61,9 +70,9 @@ def step3d(
         x = tuple(a + sixth * (b1 + 2.0 * (b2 + b3) + b4)
                   for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4, strict=True))
         if renormalize:
-            q0, q1, q2, q3 = x[3:7]
+            q0, q1, q2, q3 = x[X3_QUATERNION]
             s = 1.0 / math.sqrt(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
-            x = (*x[:3], q0 * s, q1 * s, q2 * s, q3 * s, *x[7:])
+            x = (*x[X3_POSITION], q0 * s, q1 * s, q2 * s, q3 * s, *x[X3_BODY])
     return x
 
 

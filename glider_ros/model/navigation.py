@@ -36,6 +36,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from glider_ros.model.current import UniformCurrent
+from glider_ros.model.dynamics import X3_BODY, X3_POSITION, X3_QUATERNION
 from glider_ros.model.equilibria import angle_of_attack, feasible_glide_angles
 from glider_ros.model.frames import quat_from_euler, rotation_matrix
 from glider_ros.model.guidance import Guidance3D, SurfacingPolicy
@@ -182,7 +183,7 @@ class NavEstimate(NamedTuple):
         internal state (rates, velocity through the water, r_P, P_P, m_b) as measured."""
         a = self.attitude
         q = quat_from_euler(a.heading, a.pitch, a.roll)
-        return (self.north, self.east, self.depth, *q, *x_true[7:])
+        return (self.north, self.east, self.depth, *q, *x_true[X3_BODY])
 
 
 class CurrentEstimate(NamedTuple):
@@ -448,7 +449,8 @@ class Onboard:
         """Sample the sensors at control period k (time t, s) of the true state ``x`` (X3),
         update the navigator and return the state to fly: the estimate
         (:meth:`NavEstimate.state3d`) or ``x`` itself (``source: truth``)."""
-        est = self.navigator.update(self.sensors.sample(k, t, x[0:3], x[3:7], afloat))
+        est = self.navigator.update(self.sensors.sample(k, t, x[X3_POSITION], x[X3_QUATERNION],
+                                                        afloat))
         return est.state3d(x) if self.cfg.estimate else x
 
     def brief(self, guidance: Guidance3D) -> None:

@@ -14,6 +14,7 @@ from collections.abc import Sequence
 
 from glider_ros.model.control import state3d_from_parts
 from glider_ros.model.current import Current
+from glider_ros.model.dynamics import X3_DEPTH, X3_M_B, X3_POSITION, X3_QUATERNION, X3_R_P
 from glider_ros.model.equilibria import Equilibrium
 from glider_ros.model.frames import euler_from_quat, quat_from_euler
 from glider_ros.model.guidance import GlideMode
@@ -48,10 +49,11 @@ class SurfacePhase:
         inflected state if it dives, else None (the dynamics integrate)."""
         if self.afloat and mode in (GlideMode.DOWN, GlideMode.TURN):
             self.afloat = False
-            psi, _, _ = euler_from_quat(x[3:7])
-            return self.dive.state3d((x[0], x[1], 0.0), psi)
+            north, east, _ = x[X3_POSITION]
+            psi, _, _ = euler_from_quat(x[X3_QUATERNION])
+            return self.dive.state3d((north, east, 0.0), psi)
         if not self.afloat:
-            if mode != GlideMode.SURFACE or x[2] > 0.0:
+            if mode != GlideMode.SURFACE or x[X3_DEPTH] > 0.0:
                 return None
             self.afloat = True
             x = self.floating(x)
@@ -59,13 +61,15 @@ class SurfacePhase:
 
     def floating(self, x: Sequence[float]) -> tuple[float, ...]:
         """``x`` afloat: level at z = 0, heading kept, at rest in the water."""
-        psi, _, _ = euler_from_quat(x[3:7])
-        return state3d_from_parts((x[0], x[1], 0.0), quat_from_euler(psi, 0.0, 0.0), _ZERO3,
-                                  _ZERO3, tuple(x[13:16]), _ZERO3, x[19], self.veh)
+        north, east, _ = x[X3_POSITION]
+        psi, _, _ = euler_from_quat(x[X3_QUATERNION])
+        return state3d_from_parts((north, east, 0.0), quat_from_euler(psi, 0.0, 0.0), _ZERO3,
+                                  _ZERO3, tuple(x[X3_R_P]), _ZERO3, x[X3_M_B], self.veh)
 
     def drift(self, x: tuple[float, ...], t: float, h: float) -> tuple[float, ...]:
         """``x`` afloat h s later: carried by the surface water."""
         if self.current is None:
             return x
-        vn, ve = self.current.velocity(t, x[0], x[1], 0.0)[:2]
-        return (x[0] + vn * h, x[1] + ve * h, *x[2:])
+        north, east, depth = x[X3_POSITION]
+        vn, ve = self.current.velocity(t, north, east, 0.0)[:2]
+        return (north + vn * h, east + ve * h, depth, *x[X3_POSITION.stop:])

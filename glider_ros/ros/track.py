@@ -18,6 +18,7 @@ import numpy as np
 from glider_msgs.msg import GlideSetpoint, GuidanceStatus, InternalState
 from nav_msgs.msg import Odometry
 
+from glider_ros.model.dynamics import X3_POSE, X3_POSITION, X3_QUATERNION
 from glider_ros.model.guidance import GlideMode, GuidanceEvent, MissionState
 from glider_ros.model.outcome import Outcome, OutcomeReason, final_outcome
 from glider_ros.model.track import MissionTrack, euler_from_quaternions, events_from_series
@@ -75,8 +76,8 @@ def track_from_messages(model: str, odometry: Sequence[Odometry],
     stamps = sorted(t for t in by_stamp if t_end_ns is None or t <= t_end_ns)
     n = len(stamps)
     t_ns = np.asarray(stamps, dtype=np.int64)
-    x3 = np.asarray([pose_twist_from_odometry(by_stamp[s])[:7] for s in stamps],
-                    dtype=float).reshape(n, 7)
+    x3 = np.asarray([pose_twist_from_odometry(by_stamp[s])[X3_POSE] for s in stamps],
+                    dtype=float).reshape(n, X3_POSE.stop)
     inner = {stamp_to_ns(m.header.stamp): m for m in internal}
     r_p, m_b = np.full((n, 3), np.nan), np.full(n, np.nan)
     for i, s in enumerate(stamps):
@@ -103,10 +104,10 @@ def track_from_messages(model: str, odometry: Sequence[Odometry],
     miss = float(last.miss_distance) if last is not None else math.nan
     t = t_ns * 1e-9
     if model == "planar":
-        euler = euler_from_quaternions(x3[:, 3:7]) * (0.0, 1.0, 0.0)
-        pos = x3[:, 0:3] * (1.0, 0.0, 1.0)
+        euler = euler_from_quaternions(x3[:, X3_QUATERNION]) * (0.0, 1.0, 0.0)
+        pos = x3[:, X3_POSITION] * (1.0, 0.0, 1.0)
     else:
-        euler, pos = euler_from_quaternions(x3[:, 3:7]), x3[:, 0:3]
+        euler, pos = euler_from_quaternions(x3[:, X3_QUATERNION]), x3[:, X3_POSITION]
     schedule = not np.isfinite(target[:, 0]).any()
     reported = [GuidanceEvent(stamp_to_ns(m.header.stamp) * 1e-9, kind)
                 for m in statuses for kind in m.events]
