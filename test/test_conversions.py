@@ -10,6 +10,7 @@ from geometry_msgs.msg import PointStamped
 from glider_msgs.msg import GlideSetpoint
 from sensor_msgs.msg import NavSatStatus
 
+from glider_ros.model.dynamics import planar_from_state3d, state3d_from_planar
 from glider_ros.model.frames import quat_from_euler, rotation_matrix
 from glider_ros.model.geo import DatumConfig
 from glider_ros.model.guidance import GlideMode, Setpoint
@@ -88,10 +89,10 @@ def test_state_round_trip(seed: int) -> None:
 
 def test_planar_round_trip() -> None:
     x2 = (12.0, 34.0, -0.5, 0.01, 0.3, 0.02, 0.02, 0.04, 0.7, 0.05, 1.3)
-    x3 = c.planar_to_3d(x2)
+    x3 = state3d_from_planar(x2)
     odom = c.odometry_from_state(x3, STAMP, 'odom', 'base_link')
     internal = c.internal_state_from_state(x3, VEH, 0.0, STAMP)
-    back = c.planar_from_3d(c.state_from_messages(odom, internal, VEH))
+    back = planar_from_state3d(c.state_from_messages(odom, internal, VEH))
     np.testing.assert_allclose(back, x2, rtol=1e-14, atol=1e-15)
 
 
@@ -136,7 +137,7 @@ def test_command_and_internal_state_frames() -> None:
     msg.header.frame_id = ''
     with pytest.raises(c.ConversionError, match="actuator command in frame ''"):
         c.command_from_msg(msg)
-    x3 = c.planar_to_3d((12.0, 34.0, -0.5, 0.01, 0.3, 0.02, 0.02, 0.04, 0.7, 0.05, 1.3))
+    x3 = state3d_from_planar((12.0, 34.0, -0.5, 0.01, 0.3, 0.02, 0.02, 0.04, 0.7, 0.05, 1.3))
     odom = c.odometry_from_state(x3, STAMP, 'odom', 'base_link')
     internal = c.internal_state_from_state(x3, VEH, 0.0, STAMP)
     internal.header.frame_id = 'base_link'

@@ -20,6 +20,7 @@ from glider_ros.bag.analysis import energy_custom_data
 from glider_ros.bag.qos import qos_to_dict
 from glider_ros.bag.writer import BagWriter
 from glider_ros.model.ctd import CTDSample
+from glider_ros.model.description import describe
 from glider_ros.model.scenario import Scenario
 from glider_ros.model.simulate import MissionResult
 from glider_ros.ros.conversions import (
@@ -27,7 +28,6 @@ from glider_ros.ros.conversions import (
     internal_state_from_state,
     ned_to_enu,
     odometry_from_state,
-    planar_to_3d,
     water_current_to_msg,
 )
 
@@ -70,8 +70,9 @@ def write_headless_bag(path: Path, sc: Scenario, res: MissionResult,
             events.setdefault(round(e.t * NS), []).append(e.kind)
         samples = iter(ctd or [])
         nxt = next(samples, None)
+        model = describe(res.model)
         for k, t in enumerate(res.t):
-            x3 = planar_to_3d(res.x[k]) if res.model == 'planar' else res.x[k]
+            x3 = model.to_3d(res.x[k])
             stamp, log = _stamp(float(t)), EPOCH_NS + round(float(t) * NS)
             w.write(odom, serialize_message(odometry_from_state(x3, stamp, 'odom',
                                                                 'base_link')), log)

@@ -47,7 +47,7 @@ from glider_ros.model.control import (
 from glider_ros.model.ctd import CTD, CTDSample
 from glider_ros.model.current import Current, TidalCurrent, build_current, forecast_of
 from glider_ros.model.current_metrics import current_metrics
-from glider_ros.model.description import describe
+from glider_ros.model.description import ModelDescription, describe
 from glider_ros.model.dynamics import ivp_fun
 from glider_ros.model.energy import EnergyConfig, EnergyMeter, energy_metrics
 from glider_ros.model.equilibria import (
@@ -114,17 +114,13 @@ SURFACE_BREACH = 1.0
 BATTERY_EMPTY = "battery empty"  # how the halt of an empty battery starts
 
 
-def diverged(x: Sequence[float], planar: bool, max_speed: float = MAX_SPEED,
+def diverged(x: Sequence[float], model: ModelDescription, max_speed: float = MAX_SPEED,
              max_rate: float = MAX_RATE) -> str:
-    """Why the state X3 (or X2 if ``planar``) counts as diverged ('' if it does not): not
+    """Why the state of ``model`` (X3 or X2) counts as diverged ('' if it does not): not
     finite, speed above ``max_speed`` (m/s) or body rate above ``max_rate`` (rad/s)."""
     if not all(math.isfinite(c) for c in x):
         return "not finite"
-    if planar:
-        speed, rate = math.hypot(x[4], x[5]), abs(x[3])
-    else:
-        speed = math.sqrt(x[10] ** 2 + x[11] ** 2 + x[12] ** 2)
-        rate = math.sqrt(x[7] ** 2 + x[8] ** 2 + x[9] ** 2)
+    speed, rate = model.speed(x), model.rate(x)
     if speed > max_speed:
         return f"diverged (speed {speed:.3g} m/s > max_speed {max_speed:g})"
     if rate > max_rate:
@@ -145,14 +141,14 @@ def halt_stop(halt: str) -> OutcomeReason:
         else OutcomeReason.HALTED
 
 
-def halt_reason(x: Sequence[float], planar: bool, max_speed: float = MAX_SPEED,
+def halt_reason(x: Sequence[float], model: ModelDescription, max_speed: float = MAX_SPEED,
                 max_rate: float = MAX_RATE) -> str:
     """:func:`diverged`, or 'above the surface (depth z m)' when z < -``SURFACE_BREACH``;
     '' if the integration may go on."""
-    why = diverged(x, planar, max_speed, max_rate)
+    why = diverged(x, model, max_speed, max_rate)
     if why:
         return why
-    z = x[1] if planar else x[2]
+    z = model.depth(x)
     if z < -SURFACE_BREACH:
         return f"above the surface (depth {z:.1f} m)"
     return ""
@@ -318,9 +314,8 @@ class ClosedLoop:
             if isinstance(self.guidance, Guidance3D):
                 self.onboard.brief(self.guidance)
         if self.ctd is not None and self.k % self.ctd_every == 0:
-            d = self.description
-            e = 0.0 if d.planar else x[d.position][1]  # the plane: x is north
-            self.ctd_samples.append(self.ctd.sample(t, d.depth(x), x[d.position][0], e))
+            north, east, down = self.description.ned(x)
+            self.ctd_samples.append(self.ctd.sample(t, down, north, east))
         if self.meter is not None and self.meter.below_limit:
             self.guidance.battery_low(t, self.meter.fraction)
         if self.k % self.timing.guidance_every == 0:
@@ -449,14 +444,14 @@ class Mission:
         loop = self.loop
         rows = self._rows
         guidance = loop.guidance
-        planar = loop.model == "planar"
+        desc = loop.description
         n_max = math.floor(self.time_limit / loop.timing.control_period + 1e-9)
         halt = ""
         for _ in range(n_max):
             t, x = loop.t, loop.x
             cmd = loop.sample()
             x_next = loop.advance(x, cmd)
-            halt = diverged(x_next, planar)
+            halt = diverged(x_next, desc)
             if not halt:  # a diverged state is refused, as the simulator node does
                 loop.account(x, x_next)
                 loop.x, loop.k = x_next, loop.k + 1
@@ -464,7 +459,7 @@ class Mission:
                          guidance.target_ned))
             if guidance.mission_state == MissionState.COMPLETE:
                 break
-            halt = halt or halt_reason(loop.x, planar)
+            halt = halt or halt_reason(loop.x, desc)
             if halt:
                 halt = f"state {halt} at t = {t + loop.timing.control_period:.1f} s"
                 break

@@ -35,6 +35,7 @@ from glider_msgs.msg import ActuatorCommand, GlideSetpoint, InternalState
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 
+from glider_ros.model.dynamics import X3_POSE, X3_POSITION
 from glider_ros.model.guidance import GlideMode, Setpoint
 from glider_ros.model.simulate import build_mission
 from glider_ros.ros import qos
@@ -42,7 +43,6 @@ from glider_ros.ros.conversions import (
     ConversionError,
     command_to_msg,
     ns_to_stamp,
-    planar_from_3d,
     pose_twist_from_odometry,
     setpoint_from_msg,
     stamp_to_ns,
@@ -158,13 +158,12 @@ class ControllerNode(GliderNode):
             x = state_from_messages(odom, internal, self.sc.vehicle)
             if nav is not None:  # the estimated pose, the rest as measured
                 held = self.pairing.nav_held  # a stale attitude would upset the control
-                x[0:3 if held else 7] = pose_twist_from_odometry(nav)[0:3 if held else 7]
+                part = X3_POSITION if held else X3_POSE
+                x[part] = pose_twist_from_odometry(nav)[part]
         except ConversionError as exc:
             self.refusals.refuse('odom + internal_state', f'{exc}; no command')
             return
-        if self.planar:
-            x = planar_from_3d(x)
-        cmd = self.controller.command(x, self.setpoint)
+        cmd = self.controller.command(self.model.from_3d(x), self.setpoint)
         try:
             self.pub.publish(command_to_msg(cmd.u, cmd.u4, ns_to_stamp(t_ns), self._cmd))
         except ConversionError as exc:

@@ -66,7 +66,6 @@ from glider_ros.ros.conversions import (
     battery_fraction_from_msg,
     current_estimate_from_msg,
     ns_to_stamp,
-    planar_from_3d,
     pose_twist_from_odometry,
     pressure_from_msg,
     setpoint_to_msg,
@@ -173,13 +172,13 @@ class GuidanceNode(GliderNode):
     def _k(self, msg: Odometry | NavCurrent | FluidPressure) -> int:
         return round(stamp_to_ns(msg.header.stamp) / self.period_ns)
 
-    def _state(self, msg: Odometry | None = None) -> tuple[float, list[float]]:
+    def _state(self, msg: Odometry | None = None) -> tuple[float, tuple[float, ...]]:
         """(t, state) of the latest odom sample (or of ``msg``), t = k * control_period as
         headless."""
         msg = self._odom if msg is None else msg
         assert msg is not None
         x3 = pose_twist_from_odometry(msg) + _NOT_ON_ODOM
-        return self._k(msg) * self.period, (planar_from_3d(x3) if self.planar else x3)
+        return self._k(msg) * self.period, self.model.from_3d(x3)
 
     def _watch_navigation(self, k: int) -> None:
         """Navigation lost (module docstring): the latest nav/odom lags sample k by more
@@ -299,7 +298,9 @@ class GuidanceNode(GliderNode):
             return
         if self._nav_lost:  # the last estimate held, at the depth the pressure gives
             assert self._pressure is not None
-            x[2] = depth_from_pressure(pressure_from_msg(self._pressure), self.sc.sensors)
+            x = list(x)
+            x[self.model.depth_index] = depth_from_pressure(pressure_from_msg(self._pressure),
+                                                            self.sc.sensors)
             self.guidance.navigation_lost(t, self._nav_lost)
         sp = self.guidance.update(t, x)
         if sp != self._sp:
@@ -309,7 +310,7 @@ class GuidanceNode(GliderNode):
         self.pub_sp.publish(setpoint_to_msg(sp, stamp, self._sp_msg))
         est = self.guidance.estimate
         if self.pub_estimate is not None and est is not None:
-            v = est.velocity(t, *(x[0], 0.0, x[1]) if self.planar else x[:3])
+            v = est.velocity(t, *self.model.ned(x))
             self.pub_estimate.publish(water_current_to_msg(v, stamp, self.odom_frame,
                                                            self._estimate_msg))
         events = self.guidance.events[self._n_events:]
@@ -409,7 +410,8 @@ class GuidanceNode(GliderNode):
                                   'source estimate or a surfacing policy)')
         _, x = self._state()
         legs = list(plan.route())[:len(plan.waypoints)]
-        why, warnings = route_problems(legs, (x[0], x[1]), self.radius, self.spiral_radius)
+        north, east, _ = self.model.ned(x)
+        why, warnings = route_problems(legs, (north, east), self.radius, self.spiral_radius)
         if why:
             raise ConversionError(why)
         d_max = band[1] if band is not None else self.sc.guidance.d_max

@@ -65,6 +65,7 @@ from sensor_msgs.msg import BatteryState, FluidPressure, Imu, NavSatFix
 from std_msgs.msg import String
 
 from glider_ros.model.control import Command, locked_command
+from glider_ros.model.description import MODEL_3D as X3
 from glider_ros.model.guidance import MissionState
 from glider_ros.model.params import GliderConfigError
 from glider_ros.model.simulate import (
@@ -88,7 +89,6 @@ from glider_ros.ros.conversions import (
     mission_state_from_msg,
     ns_to_stamp,
     odometry_from_state,
-    planar_to_3d,
     pressure_to_msg,
     setpoint_from_msg,
     stamp_to_ns,
@@ -184,7 +184,7 @@ class SimulatorNode(GliderNode):
         self._sp_k = -1
         self._held: tuple[int, tuple[float, float, float], float, float] | None = None
         self.tf = TfBroadcaster(self, self.base_frame)
-        self.markers = MarkerPublisher(self, self.sc.guidance, self.planar, self.odom_frame,
+        self.markers = MarkerPublisher(self, self.sc.guidance, self.model.planar, self.odom_frame,
                                        self.base_frame)
         self.diagnostics.add('actuators', lambda: actuator_status(
             self.gate.state == SimState.LOCKED, self.gate.state == SimState.HALTED,
@@ -270,7 +270,7 @@ class SimulatorNode(GliderNode):
             self._sensed_k = k
             sensors, cfg, frame = self.sensors, self.sc.sensors, self.base_frame
             afloat = self.loop.surface is not None and self.loop.surface.afloat
-            s = sensors.sample(k, k * self.period, x3[0:3], x3[3:7], afloat)
+            s = sensors.sample(k, k * self.period, x3[X3.position], x3[X3.quaternion], afloat)
             noise = cfg.noise
             out: list[tuple[object, object]] = []
             if s.fix is not None:
@@ -299,7 +299,7 @@ class SimulatorNode(GliderNode):
         as the nodes' timers run on it.
         """
         stamp = ns_to_stamp(self.t_ns())
-        x3 = planar_to_3d(self.x) if self.planar else self.x
+        x3 = self.model.to_3d(self.x)
         self._clock.clock = stamp
         if not self.lockstep:
             self.pub_clock.publish(self._clock)
@@ -320,12 +320,13 @@ class SimulatorNode(GliderNode):
         if self.pub_ctd is not None and ctd is not None and k % self.loop.ctd_every == 0 \
                 and k != self._ctd_k:  # once per sample (a republished state is not one)
             self._ctd_k = k
-            smp = ctd.sample(k * self.period, x3[2], x3[0], x3[1])
+            north, east, down = x3[X3.position]
+            smp = ctd.sample(k * self.period, down, north, east)
             self._ctd_msg = ctd_to_msg(smp, stamp, self.base_frame, self._ctd_msg)
         if self.pub_ctd is not None and self._ctd_k == k:  # republished with its state
             self.pub_ctd.publish(self._ctd_msg)
         if self.pub_current is not None and self.loop.current is not None:
-            v = self.loop.current.velocity(self.t_ns() * 1e-9, x3[0], x3[1], x3[2])
+            v = self.loop.current.velocity(self.t_ns() * 1e-9, *x3[X3.position])
             self.pub_current.publish(water_current_to_msg(v, stamp, self.odom_frame,
                                                           self._current_msg))
 
@@ -352,7 +353,7 @@ class SimulatorNode(GliderNode):
         if self.loop.meter.empty:
             self.halt(f'{battery_empty_halt(t_next)}: integration stopped')
             return
-        z = x[1] if self.planar else x[2]
+        z = self.model.depth(x)
         if z < -SURFACE_BREACH:
             self.halt(f'glider at the surface (depth {z:.1f} m) at t = {t_next:.1f} s with no '
                       'mission end from guidance: integration stopped, holding here')
@@ -368,7 +369,7 @@ class SimulatorNode(GliderNode):
         self.pub_halted.publish(String(data=reason))
 
     def _diverged(self, x: tuple[float, ...]) -> str:
-        return diverged(x, self.planar, self.max_speed, self.max_rate)
+        return diverged(x, self.model, self.max_speed, self.max_rate)
 
     def _do(self, actions: Iterable[Action]) -> None:
         """Perform the gate's actions in order, then log what it had to say."""

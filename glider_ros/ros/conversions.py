@@ -23,12 +23,7 @@ from sensor_msgs.msg import BatteryState, FluidPressure, Imu, NavSatFix, NavSatS
 
 from glider_ros.model.ctd import CTDSample
 from glider_ros.model.description import MODEL_3D as X3
-from glider_ros.model.dynamics import (
-    momentum_from_rate,
-    planar_from_state3d,
-    r_p_dot3d,
-    state3d_from_planar,
-)
+from glider_ros.model.dynamics import momentum_from_rate, r_p_dot3d
 from glider_ros.model.energy import EnergyConfig, EnergyMeter
 from glider_ros.model.frames import euler_from_quat, quat_from_euler
 from glider_ros.model.geo import Datum, geodetic_to_ned, ned_to_geodetic
@@ -189,16 +184,6 @@ def state_from_messages(odom: Odometry, internal: InternalState, veh: Vehicle) -
     _finite(tail, 'internal state')
     x3.extend(tail)
     return x3
-
-
-def planar_to_3d(x2: Sequence[float]) -> tuple[float, ...]:
-    """Planar state X2 -> X3 in the vertical x-z plane (the model's embedding)."""
-    return state3d_from_planar(x2)
-
-
-def planar_from_3d(x3: Sequence[float]) -> tuple[float, ...]:
-    """X3 in the vertical x-z plane -> planar state X2 (pitch from the quaternion)."""
-    return planar_from_state3d(x3)
 
 
 # ---------------------------------------------------------------- command, set-point

@@ -42,6 +42,7 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.subscription import Subscription
 from rclpy.utilities import remove_ros_args
 
+from glider_ros.model.description import ModelDescription, describe
 from glider_ros.model.params import NON_NEGATIVE, POSITIVE, GliderConfigError, yaml_error_text
 from glider_ros.model.scenario import (
     OPTIONAL_SECTIONS,
@@ -462,9 +463,11 @@ class GliderNode(Node):
 
     Attributes: ``sc`` (:class:`Scenario`), ``params`` (own values and the timeouts by
     name), ``timeouts`` (:class:`~glider_ros.ros.timing.Timeouts`, ordering checked), ``lockstep``,
-    ``planar``, ``period`` (control period, s), ``period_ns``, ``every`` (control periods per
-    guidance period) and ``stats`` (a :class:`TimerStats` of the node's fixed-rate timer, or
-    None) and ``diagnostics`` (its /diagnostics reports, :mod:`glider_ros.ros.diagnostics`).
+    ``model`` (the :class:`~glider_ros.model.description.ModelDescription` of the scenario's
+    model: what the node asks instead of branching on its name), ``period`` (control
+    period, s), ``period_ns``, ``every`` (control periods per guidance period) and ``stats``
+    (a :class:`TimerStats` of the node's fixed-rate timer, or None) and ``diagnostics`` (its
+    /diagnostics reports, :mod:`glider_ros.ros.diagnostics`).
     """
 
     #: ``use_sim_time`` unless the command line sets it: the graph runs on the simulator's
@@ -484,7 +487,7 @@ class GliderNode(Node):
         self.timeouts = Timeouts(**{p.name: self.params[p.name] for p in TIMEOUT_PARAMS})
         self.timeouts.check()
         self.lockstep: bool = self.params['lockstep']
-        self.planar = self.sc.info.model == 'planar'
+        self.model: ModelDescription = describe(self.sc.info.model)
         self.period = self.sc.timing.control_period
         self.period_ns = round(self.period * 1e9)
         self.every = self.sc.timing.guidance_every
