@@ -321,14 +321,14 @@ def rhs3d_current(
     current only the position rate changes (exact Galilean invariance).
     """
     d = rhs3d(t, x, u, u4, veh)
-    v_c, dv_dt, g = current.sample(t, *x[X3_POSITION])  # g: horizontal rows of ∇v_c
+    (north, east, down, q0, q1, q2, q3, _, _, _, _, _, _,
+     r1, r2, r3, _, _, _, m_b) = x  # fmt: skip
+    v_c, dv_dt, g = current.sample(t, north, east, down)  # g: horizontal rows of ∇v_c
     c1, c2 = v_c
-    w1, w2, w3 = d[X3_POSITION]  # R v_r, the velocity through the water in NED
-    if current.steady_uniform:
-        return (w1 + c1, w2 + c2, w3, *d[X3_POSITION.stop:])
-    q0, q1, q2, q3 = x[X3_QUATERNION]
-    r1, r2, r3 = x[X3_R_P]
-    m_b = x[X3_M_B]
+    if current.steady_uniform:  # ẋ, ẏ carried; ż and the rest unchanged
+        return (d[0] + c1, d[1] + c2, *d[X3_DEPTH:])
+    (w1, w2, w3, dq0, dq1, dq2, dq3, dw1, dw2, dw3, dv1, dv2, dv3,
+     dr1, dr2, dr3, dp1, dp2, dp3, dm_b) = d  # fmt: skip  (w: R v_r, through the water, NED)
     # horizontal water: the third rows of ∇v_c, a_w and δ are zero
     aw1 = dv_dt[0] + g[0] * c1 + g[1] * c2  # a_w = ∂v_c/∂t + (∇v_c) v_c
     aw2 = dv_dt[1] + g[3] * c1 + g[4] * c2
@@ -347,18 +347,16 @@ def rhs3d_current(
     m0 = m0_fixed + m_b  # eq. 2.2
     solid = m_b + mbar
     E1, E2, E3 = A1 + B1, A2 + B2, A3 + B3  # a_f = a_w + δ in the body
-    dw1, dw2, dw3 = d[X3_RATES]
-    dv1, dv2, dv3 = d[X3_VELOCITY]
     return (
         w1 + c1, w2 + c2, w3,
-        *d[X3_QUATERNION],
+        dq0, dq1, dq2, dq3,
         dw1 - mbar * (r2 * E3 - r3 * E2) / J1,
         dw2 - mbar * (r3 * E1 - r1 * E3) / J2,
         dw3 - mbar * (r1 * E2 - r2 * E1) / J3,
         dv1 - (m0 * A1 + (m1 + solid) * B1) / m1,
         dv2 - (m0 * A2 + (m2 + solid) * B2) / m2,
         dv3 - (m0 * A3 + (m3 + solid) * B3) / m3,
-        *d[X3_R_P.start:],  # ṙ_P, Ṗ_P, ṁ_b unchanged
+        dr1, dr2, dr3, dp1, dp2, dp3, dm_b,  # ṙ_P, Ṗ_P, ṁ_b unchanged
     )
 
 
@@ -370,14 +368,12 @@ def rhs_planar_current(
     plane (x north). The current's northward component is the along-track one; the
     scenario refuses a cross-plane component for the planar model."""
     d = rhs_planar(t, x, u1, u3, u4, veh)
-    north, depth = x[X2_POSITION]
-    s = current.sample(t, north, 0.0, depth)
+    s = current.sample(t, x[0], 0.0, x[X2_DEPTH])  # x[0]: x, the north position
     c1 = s.v[0]
-    w1, w3 = d[X2_POSITION]
-    if current.steady_uniform:
-        return (w1 + c1, w3, *d[X2_POSITION.stop:])
-    theta, m_b = x[X2_THETA], x[X2_M_B]
-    r1, r3 = x[X2_R_P]
+    if current.steady_uniform:  # ẋ carried (x north); ż and the rest unchanged
+        return (d[0] + c1, *d[X2_DEPTH:])
+    _, _, theta, _, _, _, r1, r3, _, _, m_b = x
+    w1, w3, dth, dw2, dv1, dv3, dr1, dr3, dp1, dp3, dm_b = d
     g = s.grad
     aw1 = s.dv_dt[0] + g[0] * c1  # a_w (horizontal)
     dl1 = g[0] * w1 + g[2] * w3  # δ
@@ -387,14 +383,12 @@ def rhs_planar_current(
     m1, _, m3, _, J2, _, mbar, m0_fixed = veh.coeffs[:8]
     m0 = m0_fixed + m_b  # eq. 2.2
     solid = m_b + mbar
-    (dw2,) = d[X2_RATES]
-    dv1, dv3 = d[X2_VELOCITY]
     return (
-        w1 + c1, w3, d[X2_THETA],
+        w1 + c1, w3, dth,
         dw2 - mbar * (r3 * (A1 + B1) - r1 * (A3 + B3)) / J2,
         dv1 - (m0 * A1 + (m1 + solid) * B1) / m1,
         dv3 - (m0 * A3 + (m3 + solid) * B3) / m3,
-        *d[X2_R_P.start:],  # ṙ_P, Ṗ_P, ṁ_b unchanged
+        dr1, dr3, dp1, dp3, dm_b,  # ṙ_P, Ṗ_P, ṁ_b unchanged
     )
 
 
@@ -403,10 +397,7 @@ def rhs_planar_current(
 
 def r_p_dot3d(x: Sequence[float], veh: Vehicle) -> tuple[float, float, float]:
     """Movable-mass velocity ṙ_P = P_P/m̄ − v − Ω × r_P (m/s, body), eq. 2.7."""
-    w1, w2, w3 = x[X3_RATES]
-    v1, v2, v3 = x[X3_VELOCITY]
-    r1, r2, r3 = x[X3_R_P]
-    p1, p2, p3 = x[X3_P_P]
+    w1, w2, w3, v1, v2, v3, r1, r2, r3, p1, p2, p3, _ = x[X3_BODY]  # Ω, v, r_P, P_P, m_b
     mbar = veh.m_bar
     return (
         p1 / mbar - v1 - (w2 * r3 - w3 * r2),
@@ -470,8 +461,8 @@ def mass_accel_affine_planar(
     F : 2×2 nested tuple (1/kg), eq. 3.29
     """
     d = rhs_planar(0.0, x, 0.0, 0.0, 0.0, veh)
-    (w2,), (r1, r3) = x[X2_RATES], x[X2_R_P]
-    (dw2,), (dv1, dv3), (rd1, rd3) = d[X2_RATES], d[X2_VELOCITY], d[X2_R_P]
+    _, _, _, w2, _, _, r1, r3, _, _, _ = x
+    _, _, _, dw2, dv1, dv3, rd1, rd3, _, _, _ = d
     Z = (-dv1 - dw2 * r3 - w2 * rd3, -dv3 + dw2 * r1 + w2 * rd1)  # eqs. 3.24, 3.25
     return Z, mass_accel_gain_planar(r1, r3, veh)
 
@@ -540,7 +531,7 @@ def state3d_from_planar(x2: Sequence[float], y: float = 0.0, psi: float = 0.0) -
 def planar_from_state3d(x3: Sequence[float]) -> State:
     """Project an X3 in the x–z plane (ψ = φ = 0) to X2; θ from the quaternion."""
     (x, _, z, q0, _, q2, _, _, w2, _, v1, _, v3,
-     r1, _, r3, p1, _, p3, m_b) = (float(c) for c in x3)  # fmt: skip
+     r1, _, r3, p1, _, p3, m_b) = [float(c) for c in x3]  # fmt: skip
     return (x, z, 2.0 * math.atan2(q2, q0), w2, v1, v3, r1, r3, p1, p3, m_b)
 
 
