@@ -1,4 +1,5 @@
-"""Command-line output: a reader that goes away early (``| head``) ends a tool quietly."""
+"""Command-line output: a reader that goes away early (``| head``) ends a tool quietly; the
+live lines of the tools."""
 
 from __future__ import annotations
 
@@ -29,3 +30,33 @@ def test_closed_pipe_is_quiet(argv: list[str]) -> None:
         os.close(write_end)
     assert done.stderr == ''
     assert done.returncode == 128 + signal.SIGPIPE
+
+
+def _feedback(t: int, leg: int) -> object:
+    from glider_msgs.action import FollowWaypoints
+
+    fb = FollowWaypoints.Feedback(leg=leg, waypoint_name='A', distance=100.0, eta=50.0)
+    fb.header.stamp.sec = t
+    return fb
+
+
+def test_waypoint_feedback_is_a_line_every_n_seconds_or_a_live_line(
+        capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
+    """glider-target --wait: not on a terminal, a line every --every s of mission time and at
+    each new leg (it printed one per guidance period: 600 here); on one, a live line."""
+    from glider_ros.cli.target import FeedbackLines
+
+    lines = FeedbackLines(60.0)
+    for t in range(600):
+        lines.show(_feedback(t, 0 if t < 250 else 1))
+    lines.done()
+    out = capsys.readouterr()
+    starts = [int(line.split()[1]) for line in out.out.splitlines()]
+    assert starts == [0, 60, 120, 180, 240, 250, 310, 370, 430, 490, 550] and not out.err
+    monkeypatch.setattr(sys.stderr, 'isatty', lambda: True)
+    live = FeedbackLines(60.0)
+    for t in range(3):
+        live.show(_feedback(t, 0))
+    live.done()
+    out = capsys.readouterr()
+    assert not out.out and out.err.startswith('\rt       0 s  leg 0') and out.err.count('\n') == 1

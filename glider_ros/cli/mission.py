@@ -46,7 +46,14 @@ from rclpy.experimental import EventsExecutor
 from rclpy.validate_namespace import validate_namespace
 
 from glider_ros.bag.analysis import energy_custom_data
-from glider_ros.cli.output import OneLineParser, finite, fmt, jsonable, waypoint_table
+from glider_ros.cli.output import (
+    LiveLine,
+    OneLineParser,
+    finite,
+    fmt,
+    jsonable,
+    waypoint_table,
+)
 from glider_ros.isolation import loopback_env
 from glider_ros.model.energy import energy_metrics
 from glider_ros.model.metrics import mission_metrics
@@ -211,25 +218,6 @@ def bag_short_of(bag: Path, namespace: str, samples: int) -> str | None:
     return f'the bag holds {n} of the {samples} {topic} samples the runner received'
 
 
-class _Progress:
-    """One refreshing status line on a terminal (nothing when not a tty)."""
-
-    def __init__(self, enabled: bool) -> None:
-        self.enabled = enabled and sys.stderr.isatty()
-        self._last = 0.0
-
-    def show(self, text: str, force: bool = False) -> None:
-        now = time.monotonic()
-        if self.enabled and (force or now - self._last > 0.2):
-            self._last = now
-            sys.stderr.write('\r' + text.ljust(78)[:100])
-            sys.stderr.flush()
-
-    def done(self) -> None:
-        if self.enabled:
-            sys.stderr.write('\n')
-
-
 #: why the flight stopped -> the outcome reason (model.outcome.final_outcome); None: the
 #: guidance completed the mission and its outcome stands
 STOP_REASONS: dict[str, OutcomeReason | None] = {
@@ -255,7 +243,7 @@ class _StopFlightError(Exception):
 
 
 def _fly(graph: Graph, watch: MissionWatch, executor: EventsExecutor, sc: Scenario,
-         wall_limit: float, show: _Progress) -> tuple[str, float]:
+         wall_limit: float, show: LiveLine) -> tuple[str, float]:
     """The mission loop, from the target sent to its end; returns (stopped_by, wall s)."""
     spin = lambda t: executor.spin_once(timeout_sec=t)  # noqa: E731
     t_wall0 = time.monotonic()
@@ -315,7 +303,7 @@ def run(sc: Scenario, *, lockstep: bool, rtf: float, namespace: str, record: boo
     executor = EventsExecutor()
     executor.add_node(watch)
     spin = lambda t: executor.spin_once(timeout_sec=t)  # noqa: E731
-    show = _Progress(progress)
+    show = LiveLine(progress)
     stopped_by, reason, wall, cpu = 'complete', '', 0.0, {}
     result_future = None  # of the follow_waypoints goal
     action_result = None

@@ -8,10 +8,34 @@ import math
 import os
 import signal
 import sys
+import time
 from collections.abc import Callable
 from typing import Any, NoReturn
 
 import numpy as np
+
+
+class LiveLine:
+    """One refreshing status line on stderr when it is a terminal (at most every 0.2 s
+    unless forced); nothing otherwise (``enabled`` False, or not a terminal)."""
+
+    def __init__(self, enabled: bool = True) -> None:
+        self.enabled = enabled and sys.stderr.isatty()
+        self._last = -math.inf
+
+    def show(self, text: str, force: bool = False) -> None:
+        """Put ``text`` on the line."""
+        now = time.monotonic()
+        if self.enabled and (force or now - self._last > 0.2):
+            self._last = now
+            sys.stderr.write('\r' + text.ljust(78)[:100])
+            sys.stderr.flush()
+
+    def done(self) -> None:
+        """End the line (the next output starts on its own)."""
+        if self.enabled:
+            sys.stderr.write('\n')
+            sys.stderr.flush()
 
 
 def finite(text: str) -> float:

@@ -8,7 +8,8 @@ geometry_msgs/msg/PointStamped ...`` (``--topic``). Coordinates are in ``--frame
 z up). Prints the guidance's answer; exit 0 if accepted, 1 if refused, 2 on bad arguments,
 3 if no guidance answers within ``--timeout``. ``--waypoints FILE`` (a mission YAML or a
 Slocum ``goto_l*.ma``, docs/MISSIONS.md) sends the mission as a goal; with ``--wait`` it
-prints the feedback as the glider flies and the per-leg result (exit 0 if reached).
+shows the feedback as the glider flies (a live line on a terminal, else a line every
+``--every`` s) and prints the per-leg result (exit 0 if reached).
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import DurabilityPolicy, QoSProfile
 from rclpy.validate_namespace import validate_namespace
 
-from glider_ros.cli.output import OneLineParser, finite
+from glider_ros.cli.output import LiveLine, OneLineParser, finite, positive
 from glider_ros.model.mission import load_mission
 from glider_ros.model.outcome import Outcome
 from glider_ros.model.params import GliderConfigError
@@ -48,7 +49,11 @@ def main(argv: list[str] | None = None) -> int:
                     help='send the waypoint mission of FILE (YAML or goto_l*.ma) to the '
                          'follow_waypoints action instead of one target')
     ap.add_argument('--wait', action='store_true',
-                    help='with --waypoints: follow the feedback until the mission ends')
+                    help='with --waypoints: follow the feedback until the mission ends (a '
+                         'live line on a terminal, else a line every --every s)')
+    ap.add_argument('--every', type=positive, default=60.0, metavar='S',
+                    help='with --wait and no terminal: a feedback line every S s of mission '
+                         'time and at each new leg (default 60)')
     ap.add_argument('--frame', default='odom_ned', help='frame_id: odom_ned (default), odom or '
                     'wgs84 (x latitude deg, y longitude deg, z depth m; needs the datum)')
     ap.add_argument('--namespace', default='/glider', help='guidance namespace (default /glider)')
@@ -91,7 +96,7 @@ def main(argv: list[str] | None = None) -> int:
     deadline = time.monotonic() + args.timeout
     try:
         if plan is not None:
-            return _send_mission(node, executor, plan, args.timeout, args.wait)
+            return _send_mission(node, executor, plan, args.timeout, args.wait, args.every)
         if args.topic:
             pub = node.create_publisher(PointStamped, 'target', qos.TARGET)
             while pub.get_subscription_count() == 0:
@@ -128,8 +133,36 @@ def main(argv: list[str] | None = None) -> int:
         rclpy.try_shutdown()
 
 
+class FeedbackLines:
+    """The follow_waypoints feedback as the glider flies: a live line on stderr when it is a
+    terminal (as glider-mission's progress), else a line on stdout every ``every`` s of
+    mission time and at each new leg (it was one line per guidance period)."""
+
+    def __init__(self, every: float) -> None:
+        self.live = LiveLine()
+        self.every = every
+        self._next = -math.inf
+        self._leg: int | None = None
+
+    def show(self, fb: object) -> None:
+        """Show one ``FollowWaypoints.Feedback``."""
+        t = fb.header.stamp.sec + fb.header.stamp.nanosec * 1e-9
+        text = (f't {t:7.0f} s  leg {fb.leg}  {fb.waypoint_name:<8} distance '
+                f'{fb.distance:7.1f} m  bearing {math.degrees(fb.bearing):6.1f} deg  '
+                f'ETA {fb.eta:6.0f} s')
+        if self.live.enabled:
+            self.live.show(text)
+        elif t >= self._next or fb.leg != self._leg:
+            print(text, flush=True)
+            self._next, self._leg = t + self.every, fb.leg
+
+    def done(self) -> None:
+        """End the live line."""
+        self.live.done()
+
+
 def _send_mission(node: object, executor: SingleThreadedExecutor, plan: object,
-                  timeout: float, wait: bool) -> int:
+                  timeout: float, wait: bool, every: float = 60.0) -> int:
     """Send ``plan`` to follow_waypoints; print the answer (and with ``wait`` the feedback
     and the result). Exit status as the module docstring."""
     from glider_msgs.action import FollowWaypoints
@@ -158,12 +191,11 @@ def _send_mission(node: object, executor: SingleThreadedExecutor, plan: object,
         executor.spin_once(timeout_sec=0.05)
     seen = len(status)
 
+    lines = FeedbackLines(every)
+
     def on_feedback(msg: FollowWaypoints.Impl.FeedbackMessage) -> None:
-        fb = msg.feedback
         if wait:
-            print(f't {fb.header.stamp.sec:7d} s  leg {fb.leg}  {fb.waypoint_name:<8} '
-                  f'distance {fb.distance:7.1f} m  bearing {math.degrees(fb.bearing):6.1f} deg '
-                  f' ETA {fb.eta:6.0f} s', flush=True)
+            lines.show(msg.feedback)
 
     future = client.send_goal_async(goal, feedback_callback=on_feedback)
     deadline = time.monotonic() + timeout
@@ -188,6 +220,7 @@ def _send_mission(node: object, executor: SingleThreadedExecutor, plan: object,
     result = handle.get_result_async()
     while not result.done():
         executor.spin_once(timeout_sec=0.1)
+    lines.done()
     r = result.result().result
     print(f'result: {outcome_text(r)}: {r.message}')
     for line in legs_text(r, list(goal.names)):
