@@ -21,6 +21,16 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
+from glider_ros.model.dynamics import (
+    X2_M_B,
+    X2_POSITION,
+    X2_R_P,
+    X2_THETA,
+    X3_M_B,
+    X3_POSITION,
+    X3_QUATERNION,
+    X3_R_P,
+)
 from glider_ros.model.guidance import GlideMode, GuidanceEvent, MissionState
 from glider_ros.model.outcome import Outcome, OutcomeReason
 
@@ -98,8 +108,9 @@ def positions_ned(model: str, x: Array) -> Array:
     """(N, 3) positions NED (m) of the (N, 20) X3 or (N, 11) planar X2 states ``x`` (the
     planar track in the north-down plane)."""
     if model == "planar":
-        return np.column_stack([x[:, 0], np.zeros(len(x)), x[:, 1]])
-    return x[:, 0:3].copy()
+        north, down = x[:, X2_POSITION].T
+        return np.column_stack([north, np.zeros(len(x)), down])
+    return x[:, X3_POSITION].copy()
 
 
 def track_from_result(res: MissionResult) -> MissionTrack:
@@ -107,12 +118,13 @@ def track_from_result(res: MissionResult) -> MissionTrack:
     x, n = res.x, len(res.t)
     pos = positions_ned(res.model, x)
     if res.model == "planar":
-        euler = np.column_stack([np.zeros(n), x[:, 2], np.zeros(n)])
-        r_p = np.column_stack([x[:, 6], np.zeros(n), x[:, 7]])
-        m_b = x[:, 10]
+        euler = np.column_stack([np.zeros(n), x[:, X2_THETA], np.zeros(n)])
+        r_p1, r_p3 = x[:, X2_R_P].T
+        r_p = np.column_stack([r_p1, np.zeros(n), r_p3])
+        m_b = x[:, X2_M_B]
     else:
-        euler = euler_from_quaternions(x[:, 3:7])
-        r_p, m_b = x[:, 13:16].copy(), x[:, 19].copy()
+        euler = euler_from_quaternions(x[:, X3_QUATERNION])
+        r_p, m_b = x[:, X3_R_P].copy(), x[:, X3_M_B].copy()
     target = np.full((n, 3), np.nan)
     if res.target_series is not None:
         target[:] = res.target_series
