@@ -81,6 +81,8 @@ def test_description_answers_for_both_models(desc: ModelDescription) -> None:
     assert desc.depth(x) == 40.0
     assert desc.ned(x) == ((12.0, 0.0, 40.0) if desc.planar else (12.0, -3.0, 40.0))
     assert desc.ned(x) == tuple(desc.to_3d(x)[dyn.X3_POSITION])
+    assert desc.position_of(desc.ned(x)) == tuple(x[desc.position])
+    assert desc.position_of((0.3, -0.2, 0.0)) == ((0.3, 0.0) if desc.planar else (0.3, -0.2, 0.0))
     assert desc.rate(x) == pytest.approx(math.hypot(*desc.to_3d(x)[dyn.X3_RATES]), rel=1e-15)
     assert desc.speed(x) == pytest.approx(MODEL_3D.speed(desc.to_3d(x)), rel=1e-15)
     assert desc.from_3d(desc.to_3d(x)) == pytest.approx(x, abs=1e-15)

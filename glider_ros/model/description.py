@@ -91,6 +91,12 @@ class ModelDescription:
         north, east, down = x[self.position]
         return north, east, down
 
+    def position_of(self, ned: Sequence[float]) -> tuple[float, ...]:
+        """A (north, east, down) vector (m or m/s) as this model's position field: the plane
+        keeps (north, down); the inverse of :meth:`ned` where east is 0."""
+        north, east, down = ned
+        return (north, down) if self.planar else (north, east, down)
+
     def to_3d(self, x: Sequence[float]) -> State:
         """The state as X3 (the plane embedded at y = 0, ψ = 0)."""
         return state3d_from_planar(x) if self.planar else tuple(x)

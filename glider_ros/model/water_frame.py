@@ -38,8 +38,7 @@ class WaterFrameGuidance:
 
     def __init__(self, inner: Any, desc: ModelDescription,
                  drift_ned: tuple[float, float, float]) -> None:
-        n, e, d = drift_ned
-        v = (n, d) if desc.planar else (n, e, d)
+        v = desc.position_of(drift_ned)
         object.__setattr__(self, "_inner", inner)
         object.__setattr__(self, "_pos", desc.position)
         object.__setattr__(self, "_v", v)
