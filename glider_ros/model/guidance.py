@@ -50,7 +50,7 @@ from typing import Any
 
 from glider_ros.model.current import Current
 from glider_ros.model.current_guidance import band_mean_current, crab_course, ground_path_angle
-from glider_ros.model.dynamics import X3_QUATERNION
+from glider_ros.model.dynamics import X2_POSITION, X3_POSITION, X3_QUATERNION
 from glider_ros.model.frames import wrap_angle
 from glider_ros.model.outcome import Outcome, OutcomeReason
 from glider_ros.model.params import NON_NEGATIVE, POSITIVE, GliderConfigError, param
@@ -68,6 +68,8 @@ __all__ = [
     "Setpoint",
     "SurfacingPolicy",
     "make_guidance",
+    "position_ned",
+    "position_xz",
 ]
 
 #: m: how far the depth may leave [d_min, d_max] after a leg switch, in every mode (the glide
@@ -75,6 +77,18 @@ __all__ = [
 BAND_OVERSHOOT_M = 1.0
 
 REACH_CHECK_PERIOD = 30.0  # s between checks of the target's reachability against the current
+
+
+def position_ned(state: Any) -> tuple[float, float, float]:
+    """Position (north, east, down) (m) of a 3D state X3, as floats."""
+    north, east, down = state[X3_POSITION]
+    return float(north), float(east), float(down)
+
+
+def position_xz(state: Any) -> tuple[float, float]:
+    """Position (x, z) (m; x north, z down) of a planar state X2, as floats."""
+    x, z = state[X2_POSITION]
+    return float(x), float(z)
 
 
 class GlideMode(IntEnum):
@@ -378,7 +392,7 @@ class Guidance2D(_GuidanceBase):
     def set_target(self, t: float, target_ned: tuple[float, float, float], state: Any) -> None:
         """Start (or re-plan) a mission to ``target_ned`` (x, y, z NED, m; y ignored) from the
         current position in ``state``; the first leg goes down (thesis: u0 = 2)."""
-        x, z = float(state[0]), float(state[1])
+        x, z = position_xz(state)
         self.target_ned = (float(target_ned[0]), 0.0, float(target_ned[2]))
         self._u0 = GlideMode.DOWN
         self._prev_range = self._closest = math.inf
@@ -396,8 +410,9 @@ class Guidance2D(_GuidanceBase):
         position, cannot be reached."""
         assert self.target_ned is not None
         cfg = self.cfg
-        dx = self.target_ned[0] - float(state[0])
-        dz = self.target_ned[2] - float(state[1])  # > 0: the target is deeper
+        x, z = position_xz(state)
+        dx = self.target_ned[0] - x
+        dz = self.target_ned[2] - z  # > 0: the target is deeper
         if math.hypot(dx, dz) <= cfg.reach_radius:
             return None
         if dx <= 0.0:
@@ -415,7 +430,7 @@ class Guidance2D(_GuidanceBase):
         if not self._in_mission():
             return self.hold_setpoint()
         cfg = self.cfg
-        x, z = float(state[0]), float(state[1])
+        x, z = position_xz(state)
         xp, zp = self.target_ned[0], self.target_ned[2]
         rng = math.hypot(xp - x, zp - z)
         self.distance_to_target = rng
@@ -512,7 +527,7 @@ class Guidance3D(_GuidanceBase):
         self._prev_psi = None
         err = self._heading_error(state, t)
         self._emit(t, "target_set", target_ned=self.target_ned,
-                   from_ned=(float(state[0]), float(state[1]), float(state[2])),
+                   from_ned=position_ned(state),
                    heading_error_deg=math.degrees(err))
         self.mode = GlideMode.HOLD
         self._turning = abs(err) >= self.cfg.turn_tolerance
@@ -545,8 +560,8 @@ class Guidance3D(_GuidanceBase):
     def course(self, state: Any) -> float:
         """Line of sight to the target over ground, rad (thesis §4.2.3)."""
         assert self.target_ned is not None
-        dy = self.target_ned[1] - float(state[1])
-        return math.atan2(dy, self.target_ned[0] - float(state[0]))
+        north, east, _ = position_ned(state)
+        return math.atan2(self.target_ned[1] - east, self.target_ned[0] - north)
 
     def psi_d(self, state: Any, t: float = 0.0) -> float:
         """Heading to fly, rad: the line of sight (thesis §4.2.3), in moving water corrected
@@ -554,7 +569,7 @@ class Guidance3D(_GuidanceBase):
         chi = self.course(state)
         if self.estimate is None:
             return chi
-        cn, ce = self.estimate.velocity(t, float(state[0]), float(state[1]), float(state[2]))
+        cn, ce = self.estimate.velocity(t, *position_ned(state))
         c = crab_course(chi, self.water_speed, cn, ce)
         self.crab = c.crab
         return c.psi
@@ -591,7 +606,7 @@ class Guidance3D(_GuidanceBase):
         self._prev_psi = None
         err = self._heading_error(state, t)
         self._turning = abs(err) >= self.cfg.turn_tolerance
-        self._emit(t, "dive", position_ned=(float(state[0]), float(state[1])),
+        self._emit(t, "dive", position_ned=position_ned(state)[:2],
                    fix_time_s=self._first_fix, heading_error_deg=math.degrees(err))
         return None
 
@@ -617,7 +632,7 @@ class Guidance3D(_GuidanceBase):
         if not self._in_mission():
             return self.hold_setpoint()
         cfg = self.cfg
-        x, y, z = float(state[0]), float(state[1]), float(state[2])
+        x, y, z = position_ned(state)
         xp, yp = self.target_ned[0], self.target_ned[1]
         self.distance_to_target = math.hypot(xp - x, yp - y)
         psi = self.yaw(state)

@@ -42,6 +42,7 @@ from glider_ros.model.guidance import (
     MissionState,
     Setpoint,
     SurfacingPolicy,
+    position_ned,
 )
 from glider_ros.model.mission import Leg
 from glider_ros.model.outcome import Outcome, OutcomeReason
@@ -150,7 +151,7 @@ class WaypointGuidance(Guidance3D):
 
     def _next_leg(self, t: float, state: Any) -> None:
         """The active waypoint is reached at ``state``: on to the next one."""
-        self._arrived(t, float(state[0]), float(state[1]))
+        self._arrived(t, *position_ned(state)[:2])
         nxt = next(self._route)  # a leg that is not last has a successor
         self.leg_number += 1
         self._begin(nxt)
@@ -163,10 +164,11 @@ class WaypointGuidance(Guidance3D):
         depth of ``state`` toward the active waypoint: z / tan ξ_up through the water, in
         moving water scaled by the speed made good along the line of sight over the
         speed through the water (the estimate flown, :func:`crab_course`)."""
-        run = max(float(state[2]), 0.0) / math.tan(self.cfg.xi_up)
+        north, east, down = position_ned(state)
+        run = max(down, 0.0) / math.tan(self.cfg.xi_up)
         if self.estimate is None or self.water_speed <= 0.0:
             return run
-        cn, ce = self.estimate.velocity(t, float(state[0]), float(state[1]), float(state[2]))
+        cn, ce = self.estimate.velocity(t, north, east, down)
         made_good = crab_course(self.course(state), self.water_speed, cn, ce).made_good
         return run * max(made_good, 0.0) / self.water_speed
 
@@ -183,7 +185,8 @@ class WaypointGuidance(Guidance3D):
         leg = self.leg
         if leg is None or not self.at_waypoints:
             return True
-        d = math.hypot(leg.north - float(state[0]), leg.east - float(state[1]))
+        north, east, _ = position_ned(state)
+        d = math.hypot(leg.north - north, leg.east - east)
         if d <= leg.arrival_radius and leg.last:
             self._decide(Outcome.REACHED, miss_distance=d)
             return False
@@ -198,7 +201,8 @@ class WaypointGuidance(Guidance3D):
         """One guidance step at t (s): the next waypoint once the active one is reached
         (or, surfacing at waypoints, the climb to it), then the 3D guidance to it."""
         leg = self.leg
-        self.position_ne = (float(state[0]), float(state[1]))
+        north, east, down = position_ned(state)
+        self.position_ne = (north, east)
         if leg is not None and self.mission_state == MissionState.TRANSIT:
             x, y = self.position_ne
             d = math.hypot(leg.north - x, leg.east - y)
@@ -209,10 +213,10 @@ class WaypointGuidance(Guidance3D):
                     self._next_leg(t, state)
             elif not self.to_surface and d <= self.climb_run(t, state):
                 self._for_waypoint = True
-                self.begin_surfacing(t, "waypoint", float(state[2]), self.psi_d(state, t))
+                self.begin_surfacing(t, "waypoint", down, self.psi_d(state, t))
         was = self.outcome
         sp = super().update(t, state)
         if leg is not None and self.leg is leg and leg.last and was == Outcome.NONE \
                 and self.outcome == Outcome.REACHED:
-            self._arrived(t, float(state[0]), float(state[1]))
+            self._arrived(t, north, east)
         return sp
