@@ -13,7 +13,8 @@ had when this reader asked for it) is counted per topic, said (throttled) and wr
 bag's metadata: custom_data ``messages_lost`` (total) and ``messages_lost_by_topic``
 (``topic=n`` pairs, comma-separated). The node's services (the parameter services every rclpy
 node offers: ``ros2 param list``) are answered from the same wait set. Once per wall second it
-reports on ``/diagnostics`` (``recorder: bag``: messages per topic, lost ones, bytes).
+reports on ``/diagnostics`` (``recorder: bag``: messages per topic, lost ones, bytes), and
+at once when a topic's first message is written.
 
 Usage: ``glider-recorder [BAG] [--topics T ...] [--ros-args -p key:=value ...]``.
 """
@@ -56,6 +57,8 @@ from glider_ros.ros.node_params import (
 DEFAULT_EXCLUDED = ('/rosout', '/parameter_events')
 LOST_LOG_PERIOD = 5.0  # s between two warnings about lost messages on one topic
 _TAKE_BURST = 2000  # messages taken from one subscription before the others get a turn
+#: s between looks for a topic's first message written (then /diagnostics goes out at once)
+FIRST_MESSAGE_LOOK = 0.05
 
 
 def import_message_type(type_name: str) -> type:
@@ -258,13 +261,21 @@ class Recorder(Node):
 
     def run(self) -> None:
         """Record until :meth:`stop` (or a shut-down context)."""
-        next_discovery = next_report = 0.0
+        next_discovery = next_report = next_look = 0.0
+        written = 0  # topics with a message in the bag at the latest report
         while not self._stop and self.context.ok():
             now = time.monotonic()
             if now >= next_discovery:
                 self.discover()
                 next_discovery = now + self._discovery_period
+            if now >= next_look:
+                # a topic's first message is reported at once (a mission runner waits for
+                # the recorder to have written every state topic before it sends the target)
+                next_look = now + FIRST_MESSAGE_LOOK
+                if sum(1 for n in self.writer.counts.values() if n) > written:
+                    next_report = now
             if now >= next_report:
+                written = sum(1 for n in self.writer.counts.values() if n)
                 self.publish_diagnostics()
                 next_report = now + diagnostics.PERIOD
             self.spin_once(min(0.1, self._discovery_period))

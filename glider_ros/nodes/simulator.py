@@ -135,14 +135,16 @@ class SimulatorNode(GliderNode):
         super().__init__('simulator', PARAMS)
         self._started = time.monotonic()
         self._claim = ClockClaim(self.get_fully_qualified_name(), time.time_ns())
-        self._check_clock(self._started + CLOCK_DISCOVERY)
         p = self.params
         rtf: float = p['real_time_factor']
         if rtf == 0.0 and not self.lockstep:
             rtf = 1.0
         self.max_speed, self.max_rate = p['max_speed'], p['max_rate']
         self.odom_frame, self.base_frame = p['odom_frame'], p['base_frame']
+        # the model is built while discovery looks for another /clock publisher (that wait
+        # counts from the node's start: the build no longer adds to the graph's start-up)
         loop = build_mission(self.sc).loop
+        self._check_clock(self._started + CLOCK_DISCOVERY)
         if loop.meter is None:  # the battery is published whether a limit is set or not
             loop.meter = battery_meter(self.sc)
         self.loop = loop
