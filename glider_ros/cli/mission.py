@@ -255,6 +255,7 @@ def _fly(graph: Graph, watch: MissionWatch, executor: EventsExecutor, sc: Scenar
         checks = time.monotonic() + 0.1  # take messages for 0.1 s, then look at them
         while time.monotonic() < checks:
             spin(0.05)
+        watch.decode()  # as it goes: the track is ready when the mission ends
         now = time.monotonic()
         wall = now - t_wall0
         dead = graph.dead()

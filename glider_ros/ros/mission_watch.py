@@ -202,7 +202,7 @@ class MissionWatch(Node):
             for topic in self._heard:
                 if self.recorder_counts.get(self.resolve_topic_name(topic), 0) < 1:
                     lacking.append(f'the recorder writing {topic}')
-        if not self._raw_odom:
+        if self._latest() is None:
             lacking.append('a first odom sample')
         if self.status is None:
             lacking.append('a first guidance_status')
@@ -229,21 +229,23 @@ class MissionWatch(Node):
     # ---------------------------------------------------------------- samples
 
     def _latest(self) -> Odometry | None:
-        """The latest odom sample, deserialized once (the flight loop asks several times
-        between two samples)."""
+        """The latest odom sample received, deserialized once (the flight loop asks several
+        times between two samples)."""
         if not self._raw_odom:
-            return None
+            return self._latest_msg  # None before any; else decoded by :meth:`decode`
         raw = self._raw_odom[-1]
         if raw is not self._latest_raw:
             self._latest_raw, self._latest_msg = raw, deserialize_message(raw, Odometry)
         return self._latest_msg
 
-    def _decode(self) -> None:
-        """Deserialize the samples received so far into stamp-keyed dicts."""
+    def decode(self) -> None:
+        """Deserialize the samples received so far into stamp-keyed dicts (the flight loop
+        calls it as it goes, so that the track is ready when the mission ends)."""
+        latest = self._latest()
         for raw, out, cls in ((self._raw_odom, self._odom, Odometry),
                               (self._raw_internal, self._internal, InternalState)):
             for data in raw:
-                msg = deserialize_message(data, cls)
+                msg = latest if data is self._latest_raw else deserialize_message(data, cls)
                 out[stamp_to_ns(msg.header.stamp)] = msg
             raw.clear()
 
@@ -289,7 +291,7 @@ class MissionWatch(Node):
 
     def expected_samples(self) -> int:
         """Samples from the mission start to its end (or the last one received)."""
-        self._decode()
+        self.decode()
         if not self._odom:
             return 0
         start = min(self._odom)
@@ -299,7 +301,7 @@ class MissionWatch(Node):
     def track(self, stop: OutcomeReason | None) -> MissionTrack:
         """The samples t_start .. t_complete as the mission track (``stop``: why the run
         stopped, None if the guidance completed it)."""
-        self._decode()
+        self.decode()
         end = self._complete_ns if self._complete_ns is not None else max(self._odom, default=0)
         track = track_from_messages(self.sc.info.model, list(self._odom.values()),
                                     list(self._internal.values()), self._setpoints,
