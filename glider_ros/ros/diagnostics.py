@@ -206,7 +206,8 @@ class NodeDiagnostics:
         return statuses(self._name, self._hardware, checks)
 
     def publish(self) -> None:
-        """Publish one DiagnosticArray stamped with the node's clock (sim time in the graph)."""
+        """Publish one DiagnosticArray stamped with the node's clock (sim time in a real-time
+        graph; wall time in the simulator and in a lockstep graph's nodes, off /clock)."""
         msg = DiagnosticArray(status=self.statuses())
         msg.header.stamp = self._clock.now().to_msg()
         self._pub.publish(msg)
