@@ -9,6 +9,10 @@
 
   (SUBNET: the range LOCALHOST makes rmw_fastrtps open further sockets on every interface;
   with this profile no packet leaves the loopback interface whatever the range.)
+
+  Writers send a heartbeat every 0.1 s while a reader has not acknowledged a sample (Fast
+  DDS's default: 3 s): a node that stops waits until its subscribers acknowledged what it
+  published (glider_ros.ros.node_params.deliver_published), 0.1 s instead of 3 s.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -25,6 +29,11 @@
         <type>SHM</type>
       </transport_descriptor>
     </transport_descriptors>
+    <data_writer profile_name="glider_writer" is_default_profile="true">
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+      </times>
+    </data_writer>
     <participant profile_name="glider_loopback" is_default_profile="true">
       <rtps>
         <userTransports>

@@ -60,3 +60,20 @@ def test_waypoint_feedback_is_a_line_every_n_seconds_or_a_live_line(
     live.done()
     out = capsys.readouterr()
     assert not out.out and out.err.startswith('\rt       0 s  leg 0') and out.err.count('\n') == 1
+
+
+def test_stdout_to_stderr_keeps_stdout_for_the_tool(tmp_path: Path) -> None:
+    """What a library writes on file descriptor 1 inside the block (Fast DDS prints its
+    transport errors there: it broke glider-mission --json) goes to stderr; stdout keeps
+    only what the tool prints after it."""
+    script = ('import os\n'
+              'from glider_ros.cli.output import stdout_to_stderr\n'
+              'with stdout_to_stderr():\n'
+              '    os.write(1, b"RTPS_TRANSPORT_SHM Error\\n")\n'
+              '    print("inside", flush=True)\n'
+              'print("{}")\n')
+    out = subprocess.run([sys.executable, '-c', script], capture_output=True, text=True,
+                         timeout=60)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout == '{}\n'
+    assert 'RTPS_TRANSPORT_SHM Error' in out.stderr and 'inside' in out.stderr

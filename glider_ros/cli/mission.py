@@ -45,6 +45,7 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.validate_namespace import validate_namespace
 
+from glider_ros.atomic import atomic_open
 from glider_ros.bag.analysis import energy_custom_data
 from glider_ros.cli.output import (
     LiveLine,
@@ -52,6 +53,7 @@ from glider_ros.cli.output import (
     finite,
     fmt,
     jsonable,
+    stdout_to_stderr,
     waypoint_table,
 )
 from glider_ros.isolation import loopback_env
@@ -540,11 +542,12 @@ def main(argv: list[str] | None = None) -> int:
     log_dir.mkdir(parents=True, exist_ok=True)
     bag = run_dir / 'bag' if run_dir else None
     try:
-        summary = run(sc, lockstep=not args.real_time, rtf=rtf, namespace=args.namespace,
-                      record=record, bag=bag, progress=not args.json,
-                      wall_limit=args.wall_limit, log_dir=log_dir,
-                      loopback=not args.any_interface, composed=args.composed,
-                      plan=plan)
+        with stdout_to_stderr():  # the runner's own DDS participant prints on fd 1
+            summary = run(sc, lockstep=not args.real_time, rtf=rtf, namespace=args.namespace,
+                          record=record, bag=bag, progress=not args.json,
+                          wall_limit=args.wall_limit, log_dir=log_dir,
+                          loopback=not args.any_interface, composed=args.composed,
+                          plan=plan)
     except RuntimeError as exc:
         say(f'{exc}\n(node logs in {log_dir})')
         return 1
@@ -555,8 +558,8 @@ def main(argv: list[str] | None = None) -> int:
     summary['run_dir'] = str(run_dir) if run_dir else None
     figures: list[Path] = []
     if run_dir is not None:
-        _write_atomic(run_dir / 'summary.json',
-                      json.dumps(jsonable(summary), indent=2, default=str) + '\n')
+        with atomic_open(run_dir / 'summary.json', 'w') as f:
+            f.write(json.dumps(jsonable(summary), indent=2, default=str) + '\n')
         if summary['bag'] and not args.no_analyze and summary['stopped_by'] != 'recorder_lost':
             if not args.json:
                 print('analysing the bag ...', file=sys.stderr)
@@ -570,16 +573,6 @@ def main(argv: list[str] | None = None) -> int:
     else:
         _print_summary(summary, sc, figures)
     return summary['exit_status']
-
-
-def _write_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temp file, fsync, rename."""
-    tmp = path.with_name(path.name + '.tmp')
-    with open(tmp, 'w') as f:
-        f.write(text)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
 
 
 def _print_summary(summary: dict[str, Any], sc: Scenario, figures: list[Path]) -> None:

@@ -409,8 +409,9 @@ def run_nodes(factories: Sequence[Callable[[], Node]], prog: str,
         executor.shutdown()
         late = deliver_published(nodes)
         if late and nodes:
-            nodes[0].get_logger().warning('stopping before every subscriber acknowledged '
-                                          + ', '.join(sorted(set(late))))
+            nodes[0].get_logger().info(f'stopping after {DELIVERY_TIMEOUT:g} s without every '
+                                       'subscriber\'s acknowledgement of '
+                                       + ', '.join(sorted(set(late))))
         for node in nodes:
             node.destroy_node()
         rclpy.try_shutdown()
