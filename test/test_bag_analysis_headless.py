@@ -26,7 +26,7 @@ NAVIGATION = {'navigation', 'surfacings_for_fix', 'dr_error_at_surfacing_m',
 
 
 @pytest.mark.parametrize('scenario', ['target_700_100_2d', 'aligned_3d', 'switch_2d',
-                                      'crosscurrent_short_3d'])
+                                      'crosscurrent_short_3d', 'drifting_target_3d'])
 def test_bag_metrics_match_headless(tmp_path: Path, scenario: str) -> None:
     sc = load_scenario(scenario)
     res = scenario_run(scenario)
@@ -38,7 +38,8 @@ def test_bag_metrics_match_headless(tmp_path: Path, scenario: str) -> None:
     assert set(ours) == (set(ref) - NAVIGATION) | BAG_EXTRAS
     for key in ('max_depth_m', 'depth_overshoot_m', 'depth_overshoot_top_m',
                 'depth_overshoot_bottom_m', 'closest_approach_m', 'surfacing_distance_m',
-                'closest_approach_point_ned', 'surfacing_point_ned'):
+                'closest_approach_point_ned', 'surfacing_point_ned', 'drift_m',
+                'cross_track_max_m', 'cross_track_rms_m'):
         if key in ref:
             assert ours[key] == pytest.approx(ref[key], abs=0.05), key
     for key in ('mission_time_s', 'turn_time_s', 'turn_complete_time_s', 'sim_time_s',

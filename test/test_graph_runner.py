@@ -303,9 +303,11 @@ def test_halted_simulator_ends_the_mission_at_once(ros_env: dict[str, str],
 
 
 def kill_mid_mission(ros_env: dict[str, str], tmp_path: Path, node: str, at_s: float,
-                     *args: str) -> tuple[int, dict, str, Path]:
-    """Fly the short 2D scenario at 2x, SIGKILL ``node`` at sim time ``at_s``; return the
-    runner's exit status, summary, stderr and its --runs directory."""
+                     *args: str, sig: signal.Signals = signal.SIGKILL
+                     ) -> tuple[int, dict, str, Path]:
+    """Fly the short 2D scenario at 2x, send ``sig`` to ``node`` (or to glider-mission
+    itself: ``'runner'``) at sim time ``at_s``; return the runner's exit status, summary,
+    stderr and its --runs directory."""
     runs = tmp_path / 'runs'
     proc = start_mission(ros_env, str(short_scenario(tmp_path / 'sc.yaml')), '--runs',
                          str(runs), '--rtf', '2', *args)
@@ -313,7 +315,7 @@ def kill_mid_mission(ros_env: dict[str, str], tmp_path: Path, node: str, at_s: f
     try:
         wait_for(flying(proc, 4), UP_S, 'the nodes', proc)
         probe.wait_sim_time(at_s, proc)
-        os.kill(node_pid(proc.pid, node), signal.SIGKILL)
+        os.kill(proc.pid if node == 'runner' else node_pid(proc.pid, node), sig)
         code, doc, err = finish(proc, 120)
     finally:
         probe.close()
@@ -397,6 +399,21 @@ def test_no_record_leaves_no_temp_dir(ros_env: dict[str, str], tmp_path: Path) -
     assert code == 0, err
     assert doc['stopped_by'] == 'complete' and doc['logs'] is None
     assert list(temp.iterdir()) == []
+
+
+def test_ctrl_c_ends_with_the_flight_s_summary_and_a_complete_bag(
+        ros_env: dict[str, str], tmp_path: Path) -> None:
+    """SIGINT (Ctrl-C) of glider-mission in flight: exit 4 (aborted, cancelled), the summary
+    with the wall time flown (it said 0.0 s and no real-time factor), a bag the recorder
+    closed itself holding every sample the runner received."""
+    code, doc, err, _ = kill_mid_mission(ros_env, tmp_path, 'runner', 8.0, '--no-analyze',
+                                         sig=signal.SIGINT)
+    assert code == 4, err
+    assert (doc['stopped_by'], doc['outcome']) == ('interrupted', 'aborted')
+    assert doc['wall_time_s'] > 0.5 and doc['real_time_factor'] > 0.0, doc['wall_time_s']
+    assert doc['exit_codes']['recorder'] == 0 and not doc['notes'], doc['notes']
+    info = reader.summary(Path(doc['bag']))
+    assert {t.name: t.message_count for t in info.topics}['/glider/odom'] >= doc['samples']
 
 
 def test_recorder_killed_is_noticed_and_its_bag_recovered(ros_env: dict[str, str],

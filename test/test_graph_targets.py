@@ -184,7 +184,9 @@ def test_guidance_killed_mid_mission(graph: Graph,
     found = re.search(r'at t = ([0-9.]+) s with no mission end', procs['simulator'].output())
     assert found, procs['simulator'].output()
     t_surface = float(found.group(1))
-    client.spin_until(lambda: client.odom_t[-1] >= t_surface - 0.05, 20.0, 'the surfaced state')
+    # the client did not spin while it read the log: it has a backlog to take (load 15: 20 s
+    # were not enough)
+    client.spin_until(lambda: client.odom_t[-1] >= t_surface - 0.05, UP_S, 'the surfaced state')
     n = len(client.odom_t)
     client.spin_until(lambda: len(client.odom_t) >= n + 3, 10.0, 'the held state')
     assert max(client.odom_t[n - 1:]) == pytest.approx(t_surface, abs=0.05)  # not integrated

@@ -511,11 +511,23 @@ def mission_metrics(s: MissionSeries, surface_depth: float | None = None,
     if np.count_nonzero(flown) > 1:  # moving water: drift, cross-track error
         t, pos, t_cur = s.t, s.pos_ned, s.t_current[flown]
         at = np.column_stack([np.interp(t_cur, t, pos[:, i]) for i in range(3)])
-        m.update(current_metrics(t_cur, at, s.current_ne[flown],
-                                 None if s.target_ned is None else tuple(s.target_ned),
+        m.update(current_metrics(t_cur, at, s.current_ne[flown], cross_track_target(s),
                                  m.get('closest_approach_time_s')))
     m.update(navigation_metrics(s))
     return m
+
+
+def cross_track_target(s: MissionSeries) -> tuple[float, float, float] | None:
+    """The end of the cross-track line (NED m): the target, or for a target fixed in the
+    water (custom_data ``target_drifts``) where it was when the mission began, as headless
+    (the series' ``target_ned`` is its last reported position)."""
+    if s.target_ned is None:
+        return None
+    if s.custom_data.get('target_drifts') == 'true':
+        known = np.nonzero(np.isfinite(s.status_target[:, 0]))[0]
+        if known.size:
+            return tuple(float(c) for c in s.status_target[known[0]])
+    return tuple(float(c) for c in s.target_ned)
 
 
 def action_metrics(s: MissionSeries, rows: list[dict[str, Any]]) -> dict[str, Any]:

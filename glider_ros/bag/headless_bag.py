@@ -50,6 +50,8 @@ def write_headless_bag(path: Path, sc: Scenario, res: MissionResult,
     custom = {'scenario': sc.name, 'model': res.model, 'd_min': repr(g.d_min),
               'd_max': repr(g.d_max), 'surface_depth': repr(g.surface_depth),
               **energy_custom_data(sc.energy, sc.vehicle.g)}
+    if sc.current is not None and sc.current.target_drifts:  # as the mission runner says it
+        custom['target_drifts'] = 'true'
     if datum and sc.datum is not None:
         custom.update(datum_latitude_deg=repr(sc.datum.latitude_deg),
                       datum_longitude_deg=repr(sc.datum.longitude_deg),

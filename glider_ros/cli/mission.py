@@ -308,6 +308,7 @@ def run(sc: Scenario, *, lockstep: bool, rtf: float, namespace: str, record: boo
     spin = lambda t: executor.spin_once(timeout_sec=t)  # noqa: E731
     show = LiveLine(progress)
     stopped_by, reason, wall, cpu = 'complete', '', 0.0, {}
+    t_wall0: float | None = None  # wall time the flight began
     result_future = None  # of the follow_waypoints goal
     action_result = None
     died: dict[str, str] = {}
@@ -392,6 +393,8 @@ def run(sc: Scenario, *, lockstep: bool, rtf: float, namespace: str, record: boo
         raise RuntimeError(str(exc)) from None
     except (KeyboardInterrupt, ExternalShutdownException):
         stopped_by, reason = 'interrupted', 'interrupted'
+        if t_wall0 is not None:  # interrupted in flight: the wall time flown
+            wall = time.monotonic() - t_wall0
     finally:
         show.done()
         codes = graph.stop()
