@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 import pytest
+import yaml
 
 from glider_ros.model.params import GliderConfigError
-from glider_ros.model.scenario import list_scenarios, load_scenario, scenario_path
+from glider_ros.model.scenario import config_dir, list_scenarios, load_scenario, scenario_path
 
 EXPECTED = {"switch_2d", "target_700_100_2d", "target_1200_130_2d", "aligned_3d",
             "nonaligned_3d", "limited_3d"}
@@ -74,3 +76,23 @@ def test_bad_scenarios_raise_with_key(tmp_path: Path, body: str, message: str) -
 def test_unknown_scenario_lists_the_known_ones() -> None:
     with pytest.raises(GliderConfigError, match="aligned_3d"):
         scenario_path("no_such_scenario")
+
+
+def test_a_copied_scenario_finds_its_vehicle_file(tmp_path: Path) -> None:
+    """The README's "copy one to make your own": a copy of aligned_3d.yaml in any folder
+    finds slocum_3d.yaml in the installed config/ and flies the same mission; a vehicle file
+    found nowhere is refused naming where it was looked for (it named '/slocum_3d.yaml')."""
+    shipped = config_dir() / 'scenarios' / 'aligned_3d.yaml'
+    for folder in (tmp_path, tmp_path / 'scenarios'):
+        folder.mkdir(exist_ok=True)
+        copy = folder / 'mine.yaml'
+        copy.write_text(shipped.read_text())
+        sc = load_scenario(copy)
+        assert sc.files[0] == config_dir() / 'slocum_3d.yaml'
+        assert sc.vehicle == load_scenario('aligned_3d').vehicle
+    doc = yaml.safe_load(shipped.read_text())
+    doc['/**']['ros__parameters']['scenario']['vehicle_file'] = 'nowhere_3d.yaml'
+    (tmp_path / 'bad.yaml').write_text(yaml.safe_dump(doc))
+    with pytest.raises(GliderConfigError, match=r"vehicle_file 'nowhere_3d.yaml' not found in "
+                       + re.escape(str(tmp_path.parent))):
+        load_scenario(tmp_path / 'bad.yaml')

@@ -16,6 +16,7 @@ scenario file second, exactly as the nodes get them
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import math
 import os
@@ -91,7 +92,8 @@ class ScenarioInfo:
     """The ``scenario:`` section."""
 
     name: str = param("-", "scenario name")
-    vehicle_file: str = param("-", "vehicle parameter file, relative to config/")
+    vehicle_file: str = param("-", "vehicle parameter file: absolute, or relative to the "
+                              "scenario's config/, its own folder or the installed config/")
     model: str = param("-", "'3d' or 'planar'")
     time_limit: float = param("s", "simulated time limit", check=POSITIVE)
     description: str = param("-", "one paragraph for people", default="")
@@ -250,6 +252,26 @@ def scenario_path(name_or_path: str | Path) -> Path:
     )
 
 
+def vehicle_path(vehicle_file: str, scenario_file: Path) -> Path:
+    """The vehicle parameter file a scenario names: absolute, or the first that exists of
+    it relative to the scenario's ``config/`` (the parent of its folder: the shipped
+    layout), to the scenario's own folder, and to the installed ``config/`` (a copied
+    scenario in another folder still finds ``slocum_3d.yaml``)."""
+    given = Path(vehicle_file)
+    if given.is_absolute():
+        return given
+    here = scenario_file.resolve().parent
+    places = [here.parent, here]
+    with contextlib.suppress(GliderConfigError):
+        places.append(config_dir())
+    for place in places:
+        if (place / given).is_file():
+            return place / given
+    raise GliderConfigError(
+        f"{scenario_file}: scenario.vehicle_file {vehicle_file!r} not found in "
+        + ", ".join(str(p) for p in dict.fromkeys(places)))
+
+
 def load_scenario(name_or_path: str | Path) -> Scenario:
     """Read a scenario (name or file), merge it over its vehicle file and validate.
 
@@ -261,9 +283,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     spath = scenario_path(name_or_path)
     own = read_parameter_file(spath)
     info = section_to_dataclass(ScenarioInfo, own.get("scenario"), spath, "scenario")
-    vpath = Path(info.vehicle_file)
-    if not vpath.is_absolute():
-        vpath = spath.resolve().parent.parent / vpath
+    vpath = vehicle_path(info.vehicle_file, spath)
     merged = merge_parameter_files(vpath, spath)
     return scenario_from_parameters(merged, f"{vpath} + {spath}", files=(vpath, spath))
 

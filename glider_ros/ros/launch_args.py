@@ -17,7 +17,8 @@ from pathlib import Path
 
 import yaml
 
-from glider_ros.model.scenario import config_dir, list_scenarios
+from glider_ros.model.params import GliderConfigError
+from glider_ros.model.scenario import config_dir, list_scenarios, vehicle_path
 
 #: (name, default, description) of every launch argument
 LAUNCH_ARGUMENTS = (
@@ -87,7 +88,10 @@ def parse_launch_args(raw: Mapping[str, str], runs: Path = Path('runs')) -> Laun
         vehicles = sorted(p.stem for p in config.glob('*.yaml'))
         vehicle_file = _yaml_file('vehicle', args['vehicle'], vehicles, config)
     else:
-        vehicle_file = config / _scenario_vehicle(scenario_file)
+        try:
+            vehicle_file = vehicle_path(_scenario_vehicle(scenario_file), scenario_file)
+        except GliderConfigError as err:
+            raise LaunchArgumentError(f'launch argument scenario: {err}') from None
     namespace = args['namespace']
     if not _NAMESPACE.fullmatch(namespace):
         raise LaunchArgumentError(f'launch argument namespace: {namespace!r} is not a ROS '

@@ -62,6 +62,7 @@ from glider_ros.model.scenario import (
     ScenarioInfo,
     scenario_from_parameters,
     scenario_path,
+    vehicle_path,
 )
 from glider_ros.model.simulate import build_mission
 
@@ -79,9 +80,7 @@ def scenario_parameters(name_or_path: str | Path) -> tuple[dict[str, Any], str, 
     spath = scenario_path(name_or_path)
     own = read_parameter_file(spath)
     info = section_to_dataclass(ScenarioInfo, own.get("scenario"), spath, "scenario")
-    vpath = Path(info.vehicle_file)
-    if not vpath.is_absolute():
-        vpath = spath.resolve().parent.parent / vpath
+    vpath = vehicle_path(info.vehicle_file, spath)
     return merge_parameter_files(vpath, spath), f"{vpath} + {spath}", (vpath, spath)
 
 
