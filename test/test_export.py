@@ -17,10 +17,10 @@ import numpy as np
 import pytest
 import xarray as xr
 import yaml
-from compliance import check
 
 from glider_ros.bag.analysis import load_series
 from glider_ros.bag.headless_bag import write_headless_bag
+from glider_ros.export.compliance import check as run_check
 from glider_ros.model.scenario import load_scenario
 from glider_ros.model.simulate import build_mission
 
@@ -33,6 +33,14 @@ def export(bag: Path, fmt: str, out: Path, *extra: str) -> subprocess.CompletedP
     return subprocess.run([*EXPORT, str(bag), '--format', fmt, '--out', str(out), *extra],
                           capture_output=True, text=True, timeout=300)
 
+
+#: the checkers' JSON reports of the tests
+REPORTS = Path(__file__).resolve().parent.parent / 'runs' / 'test-artifacts' / 'compliance'
+
+
+def check(path: Path, test: str, name: str) -> dict:
+    """The offline checker on ``path`` (glider_ros.export.compliance), its report kept."""
+    return run_check(path, test, name, REPORTS)
 
 @pytest.fixture(scope='module')
 def survey(tmp_path_factory: pytest.TempPathFactory) -> Path:
@@ -126,6 +134,27 @@ def test_exports_of_a_headless_bag_pass_the_checkers(survey: Path, tmp_path: Pat
     assert out.returncode == 0, out.stderr
     (og1,) = (tmp_path / 'og1').glob('*.nc')
     _check_og1(og1, 'headless', len(files))
+
+
+def test_check_runs_the_checkers_offline_and_fails_a_bad_file(survey: Path,
+                                                               tmp_path: Path) -> None:
+    """glider-export --check: a line per file with the checker's points and verdict (the
+    README's offline recipe); a file that fails a required check makes it exit 1."""
+    from glider_ros.cli.export import check_files
+
+    out = export(survey, 'dac', tmp_path / 'dac', '--check')
+    assert out.returncode == 0, out.stderr
+    lines = [line for line in out.stderr.splitlines() if ' points, ' in line]
+    assert len(lines) == len(out.stdout.split()) >= 3
+    assert all(line.startswith('glider-export: gliderdac ') and ', passed' in line
+               for line in lines), lines
+    out = export(survey, 'og1', tmp_path / 'og1', '--check')
+    assert out.returncode == 0 and 'points, passed (NERC OG1 vocabulary check skipped' \
+        in out.stderr, out.stderr
+    bad = sorted((tmp_path / 'dac').glob('*.nc'))[0]
+    with netCDF4.Dataset(bad, 'a') as nc:
+        nc.sea_name = 'Sea of Simulation'
+    assert check_files([bad], 'gliderdac') == 1
 
 
 def test_bad_input_is_refused_in_one_line(survey: Path, tmp_path: Path) -> None:

@@ -6,6 +6,7 @@ Usage::
     glider-export BAG --format og1 --out DIR   # OceanGliders OG1.0, one trajectory file
     glider-export BAG --format dac --out DIR --force   # replace a previous export in DIR
     glider-export BAG --format dac --out DIR --sea-name 'Ligurian Sea'   # NCEI sea name
+    glider-export BAG --format dac --out DIR --check   # and run the IOOS checker, offline
 
 Needs a bag of a mission flown with a ``datum:`` and a ``ctd:`` section that dived; anything
 else is refused in one line (exit status 2). DIR must be empty or new unless ``--force``;
@@ -17,6 +18,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import sys
+import tempfile
 from pathlib import Path
 
 from glider_ros.cli.output import OneLineParser, pipe_safe, refuse
@@ -27,6 +29,8 @@ from glider_ros.export.write import OutputDirError, export_into
 
 PROG = 'glider-export'
 WRITERS = {'dac': write_dac, 'og1': write_og1}
+#: the compliance checker's test of each format (glider_ros.export.compliance)
+CHECKERS = {'dac': 'gliderdac', 'og1': 'og'}
 
 
 def _sea_name(text: str) -> str:
@@ -51,6 +55,10 @@ def main(argv: list[str] | None = None) -> int:
                         help="DAC sea_name: the NCEI sea name of the operating area, e.g. "
                         "'Coastal Waters of California' (default: 'World-Wide Distribution', "
                         "NCEI's name for none in particular)")
+    parser.add_argument('--check', action='store_true',
+                        help='run the IOOS compliance checker (glider DAC or OG1 plugin) on '
+                        'each file written, offline: a line per file with its points; exit '
+                        'status 1 if one fails a high- or medium-priority check')
     args = parser.parse_args(sys.argv[1:] if argv is None else argv)
     try:
         data = dataclasses.replace(load_mission_data(args.bag), sea_name=args.sea_name)
@@ -64,7 +72,33 @@ def main(argv: list[str] | None = None) -> int:
         print(f'{PROG}: removed {len(removed)} file(s) of the previous export', file=sys.stderr)
     print(f'{PROG}: {len(data.profiles)} profile(s), {len(data.time)} CTD samples, '
           f'{len(files)} file(s) ({args.format})', file=sys.stderr)
-    return 0
+    return check_files(files, CHECKERS[args.format]) if args.check else 0
+
+
+def check_files(files: list[Path], test: str) -> int:
+    """The compliance checker ``test`` on each file, a line each on stderr; 1 if one fails."""
+    try:
+        from glider_ros.export.compliance import check
+    except ImportError as err:  # the checkers are in requirements-dev.txt
+        return refuse(PROG, f'--check needs the IOOS compliance checker and its plugins '
+                      f'(pip install -r requirements-dev.txt): {err}')
+    from glider_ros.export.compliance import OFFLINE
+    skipped = [what for (t, _), what in OFFLINE.items() if t == test]
+    failed = 0
+    with tempfile.TemporaryDirectory(prefix='glider-export-check-') as reports:
+        for path in files:
+            r = check(path, test, path.stem, Path(reports))
+            scored, possible = r['points']
+            low = sorted({name for name, _, _ in r['low_failures']})
+            verdict = 'passed' if r['passed'] else 'FAILED: ' + '; '.join(
+                [n for n, _, _ in r['failures']] + r['errors'])
+            print(f'{PROG}: {test} {path.name}: {scored}/{possible} points, {verdict}'
+                  + (f' (low priority not met: {", ".join(low)})' if low else '')
+                  + ''.join(f' ({what} check skipped: it needs the network)'
+                            for what in skipped),
+                  file=sys.stderr)
+            failed += not r['passed']
+    return 1 if failed else 0
 
 
 if __name__ == '__main__':

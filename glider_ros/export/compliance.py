@@ -1,5 +1,6 @@
-"""Running the IOOS compliance checker (with the glider DAC and OG1 plugins) on exported files
-in the tests, offline: the checkers are the real ones. The glider DAC plugin fetches the NCEI
+"""Running the IOOS compliance checker (with the glider DAC and OG1 plugins) on exported files,
+offline (``glider-export --check``, the tests): the checkers are the real ones. The glider
+DAC plugin fetches the NCEI
 vocabulary tables (project, platform, instrument and institution names from NCEI's IOOS-NGDAC
 ISO record, and the sea names) when it is built; offline they come from the copies
 cc_plugin_glider ships with its own tests (``cc_plugin_glider/tests/data/ncei_metadata.xml``
@@ -7,8 +8,8 @@ and ``seanames.xml``, parsed by the plugin's own code: the ISO record served to 
 the sea names through its ``SEA_NAME_TABLE`` setting), so ``check_ncei_tables`` and the sea
 name of the global attributes check run against real tables. The OG1 plugin's NERC
 vocabulary URI check fetches the OG1 collection from vocab.nerc.ac.uk, of which no checker
-package ships a copy: it is skipped. Each report (JSON) is kept under
-``runs/test-artifacts/compliance/``."""
+package ships a copy: it is skipped. Each report (JSON) is kept in a directory the caller
+names (the tests: ``runs/test-artifacts/compliance/``)."""
 
 from __future__ import annotations
 
@@ -25,7 +26,6 @@ from cc_plugin_glider import glider_dac
 from cc_plugin_glider.glider_dac import GliderCheck
 from compliance_checker.runner import CheckSuite, ComplianceChecker
 
-ARTIFACTS = Path(__file__).resolve().parent.parent / 'runs' / 'test-artifacts' / 'compliance'
 #: the NCEI tables as cc_plugin_glider ships them (its tests' data)
 NCEI_TABLES = Path(cc_plugin_glider.__file__).parent / 'tests' / 'data'
 NCEI_ISO_URL = ('https://www.ncei.noaa.gov/access/metadata/landing-page/bin/iso?id=gov.noaa.'
@@ -66,18 +66,19 @@ class ShippedTablesGliderCheck(GliderCheck):
             super().__init__(options)
 
 
-def check(path: Path, test: str, name: str) -> dict[str, Any]:
+def check(path: Path, test: str, name: str, reports: Path) -> dict[str, Any]:
     """Run checker ``test`` (``gliderdac`` or ``og``) on ``path`` at every priority; keep the
-    JSON report as ``ARTIFACTS/<name>.json``; return {'passed': no high- or medium-priority
+    JSON report as ``reports/<name>.json``; return {'passed': no high- or medium-priority
     failure and no check that raised (the checker's 'normal' verdict), 'failures':
     [(name, value, messages)] of every failed high-priority result, 'low_failures': those of
-    the low priority, 'errors': the checks that raised, 'report': path}."""
+    the low priority, 'errors': the checks that raised, 'report': path, 'points': (scored,
+    possible)}."""
     CheckSuite.load_all_available_checkers()
     for key in list(CheckSuite.checkers):
         if key.startswith('gliderdac'):
             CheckSuite.checkers[key] = ShippedTablesGliderCheck
-    ARTIFACTS.mkdir(parents=True, exist_ok=True)
-    report = ARTIFACTS / f'{name}.json'
+    reports.mkdir(parents=True, exist_ok=True)
+    report = reports / f'{name}.json'
     skip = [c for (t, c) in OFFLINE if t == test == 'og']
     _, errors = ComplianceChecker.run_checker(str(path), [test], 0, 'strict',
                                               skip_checks=skip, output_filename=str(report),
@@ -96,4 +97,5 @@ def check(path: Path, test: str, name: str) -> dict[str, Any]:
     failures = failed('high_priorities')
     return {'passed': not failures and not failed('medium_priorities') and not errors,
             'failures': failures, 'low_failures': failed('low_priorities'),
-            'errors': raised, 'report': report, 'doc': doc}
+            'errors': raised, 'report': report, 'doc': doc,
+            'points': (doc[test]['scored_points'], doc[test]['possible_points'])}
