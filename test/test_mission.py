@@ -221,11 +221,13 @@ def test_goto_list_refusals(change: tuple[str, str], message: str) -> None:
 def _square_run() -> tuple:
     plan = load_mission(SQUARE)
     sc = apply_mission(load_scenario(plan.base), plan)
-    return plan, build_mission(sc, plan=plan).run()
+    mission = build_mission(sc, plan=plan)
+    res = mission.run()
+    return plan, res, mission.loop.guidance.closest
 
 
 def test_square_mission_every_waypoint_within_its_radius() -> None:
-    _, res = _square_run()
+    _, res, guidance_closest = _square_run()
     assert res.outcome.name == 'REACHED' and not res.halt
     rows = res.metrics['waypoints']
     assert [r['name'] for r in rows] == ['A', 'B', 'C', 'D']
@@ -250,6 +252,10 @@ def test_square_mission_every_waypoint_within_its_radius() -> None:
     assert 3.7 < energy['made_good_km'] < 4.1 and energy['wh_per_km'] < 2.0
     assert res.metrics['initial_heading_error_deg'] < 5.0
     assert res.metrics['closest_approach_m'] == pytest.approx(rows[-1]['closest_approach_m'])
+    # the action result's closest approaches (the guidance's, sampled every guidance period)
+    # are the track's, the last one's spiral included (it stopped at the decision: 9.85 m
+    # against 0.87 m on a new user's mission)
+    assert guidance_closest == pytest.approx([r['closest_approach_m'] for r in rows], abs=0.2)
 
 
 def test_closest_approach_is_on_the_last_leg() -> None:

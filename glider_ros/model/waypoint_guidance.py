@@ -203,7 +203,9 @@ class WaypointGuidance(Guidance3D):
         leg = self.leg
         north, east, down = position_ned(state)
         self.position_ne = (north, east)
-        if leg is not None and self.mission_state == MissionState.TRANSIT:
+        if leg is not None and self.mission_state in (MissionState.TRANSIT,
+                                                      MissionState.SURFACING):
+            # the climb counts: the last waypoint's spiral comes closest after the decision
             x, y = self.position_ne
             d = math.hypot(leg.north - x, leg.east - y)
             self.closest[-1] = min(self.closest[-1], d)
