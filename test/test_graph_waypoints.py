@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import math
+import signal
 import subprocess
 import sys
 import time
@@ -259,6 +260,25 @@ def test_follow_waypoints_action(graph: Graph, tester: ActionTester, ros_env: di
                          text=True, timeout=120)
     assert out.returncode == 1 and out.stdout.startswith('refused: waypoint 0 (home)'), out
     assert 'operating_radius' in out.stdout
+
+    # Ctrl-C of glider-target --waypoints --wait cancels the goal it waits on (as ros2 action
+    # send_goal does; the goal flew on, unsaid, before)
+    waiting = subprocess.Popen([*TARGET, '--waypoints', str(ok), '--wait'], env=ros_env,
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert waiting.stdout.readline() == 'accepted: one, 1 waypoints\n'
+        n = len(tester.status)
+        tester.spin_until(lambda: any(s.mission_state == GuidanceStatus.STATE_TRANSIT
+                                      for s in tester.status[n:]), 30.0, 'its mission')
+        waiting.send_signal(signal.SIGINT)
+        _, err = waiting.communicate(timeout=60)
+    finally:
+        if waiting.poll() is None:
+            waiting.kill()
+    assert waiting.returncode == 130 and 'the mission is cancelled' in err, err
+    tester.spin_until(lambda: tester.status[-1].mission_state == GuidanceStatus.STATE_COMPLETE
+                      and tester.status[-1].outcome_reason == GuidanceStatus.REASON_CANCELLED,
+                      60.0, 'the cancelled mission')
 
 
 def test_target_waypoints_bad_file_one_line(tmp_path: Path) -> None:

@@ -7,6 +7,7 @@ from __future__ import annotations
 import dataclasses
 import logging
 import math
+import os
 from pathlib import Path
 from typing import Any
 
@@ -218,3 +219,20 @@ def test_a_mission_through_the_file_completes_and_drifts(eddy_file: Path) -> Non
     still = build_mission(load_scenario("aligned_3d")).run()
     assert abs(res.metrics["mission_time_s"] - still.metrics["mission_time_s"]) > 10.0
     assert math.isfinite(res.metrics["closest_approach_m"])
+
+
+def test_current_file_neither_creates_a_directory_nor_hides_the_file(
+        eddy_file: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """glider-current-file into a missing directory: refused in one line (exit 2), nothing
+    created (it made the directory); the file it writes has the mode a new file gets
+    (0666 & ~umask: it was 0600, unreadable for the other users of a shared deployment)."""
+    missing = tmp_path / "no_such_dir" / "x.nc"
+    with pytest.raises(SystemExit) as exit_:
+        current_file_main([str(missing)])
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "no directory" in err[0], err
+    assert not missing.parent.exists()
+    umask = os.umask(0)
+    os.umask(umask)
+    assert eddy_file.stat().st_mode & 0o777 == 0o666 & ~umask

@@ -89,6 +89,9 @@ def test_empty_list_and_not_a_mission(tmp_path: Path) -> None:
                                       '  waypoints: []\n'))
     with pytest.raises(GliderConfigError, match="one top-level key 'mission'"):
         load_mission(_write(tmp_path, 'waypoints: []\n'))
+    # a mission file given as the scenario says how to give it
+    with pytest.raises(GliderConfigError, match='give it with --mission'):
+        load_scenario(SQUARE)
 
 
 def test_operating_area_too_close_and_datum(tmp_path: Path) -> None:

@@ -15,14 +15,14 @@ needed.
 from __future__ import annotations
 
 import argparse
-import os
 import sys
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import NoReturn
 
 import numpy as np
+
+from glider_ros.atomic import atomic_path
 
 PROG = "glider-current-file"
 M2 = 44714.2  # s, principal lunar semidiurnal period
@@ -123,19 +123,11 @@ def _water(depth: np.ndarray, n: np.ndarray, e: np.ndarray, r_norm: np.ndarray,
 
 
 def write_netcdf(ds: object, path: Path) -> None:
-    """Write ``ds`` to ``path`` atomically (temp file in the same directory, fsync, rename)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
+    """Write ``ds`` to ``path`` atomically (glider_ros.atomic: a temp file beside it, fsync,
+    rename; the mode a new file gets); ``path``'s directory must exist."""
+    with atomic_path(path) as tmp:
         enc = {"time": {"units": "seconds since 2026-01-01 00:00:00", "dtype": "float64"}}
         ds.to_netcdf(tmp, engine="netcdf4", encoding=enc)  # type: ignore[attr-defined]
-        with open(tmp, "rb") as f:
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -158,6 +150,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         p.error(f"{args.out}: the output file must end in .nc")
     if args.if_missing and args.out.is_file():
         return 0
+    if not args.out.parent.is_dir():
+        p.error(f"{args.out}: no directory {args.out.parent} (it is not created)")
     try:
         write_netcdf(synthetic_field(args.lat, args.lon, args.hours, water=args.ts),
                      args.out)

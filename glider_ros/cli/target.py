@@ -24,6 +24,7 @@ from geometry_msgs.msg import PointStamped
 from glider_msgs.srv import SetTarget
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import DurabilityPolicy, QoSProfile
+from rclpy.signals import SignalHandlerOptions
 from rclpy.validate_namespace import validate_namespace
 
 from glider_ros.cli.output import LiveLine, OneLineParser, finite, positive
@@ -84,7 +85,10 @@ def main(argv: list[str] | None = None) -> int:
     except Exception as exc:
         ap.error(f'--namespace {args.namespace!r}: '
                  + str(exc).strip().splitlines()[0].removeprefix('Invalid namespace: '))
-    rclpy.init(args=['glider-target', '--ros-args', '-r', f'__ns:={args.namespace}'])
+    # Ctrl-C raises KeyboardInterrupt with the context still up, so that a waited-on goal
+    # can still be cancelled (rclpy's own handler shuts the context down first)
+    rclpy.init(args=['glider-target', '--ros-args', '-r', f'__ns:={args.namespace}'],
+               signal_handler_options=SignalHandlerOptions.NO)
     node = rclpy.create_node('glider_target')
     executor = SingleThreadedExecutor()
     executor.add_node(node)
@@ -218,8 +222,20 @@ def _send_mission(node: object, executor: SingleThreadedExecutor, plan: object,
     if not wait:
         return 0
     result = handle.get_result_async()
-    while not result.done():
-        executor.spin_once(timeout_sec=0.1)
+    try:
+        while not result.done():
+            executor.spin_once(timeout_sec=0.1)
+    except KeyboardInterrupt:  # as ros2 action send_goal: Ctrl-C cancels the goal it waits on
+        lines.done()
+        cancel = handle.cancel_goal_async()
+        end = time.monotonic() + 5.0
+        while not cancel.done() and time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.1)
+        said = cancel.done() and len(cancel.result().goals_canceling) > 0
+        print('glider-target: interrupted: ' + ('the mission is cancelled (the glider climbs '
+              'to the surface and holds)' if said else 'the cancel was not acknowledged: '
+              'the mission may still be flying'), file=sys.stderr)
+        return 130
     lines.done()
     r = result.result().result
     print(f'result: {outcome_text(r)}: {r.message}')

@@ -241,7 +241,10 @@ def read_parameter_file(path: str | Path) -> dict[str, Any]:
         )
     (node, body), = doc.items()
     if not isinstance(body, dict) or "ros__parameters" not in body:
-        raise GliderConfigError(f"{path}: top-level key {node!r} has no 'ros__parameters'")
+        hint = (" (a waypoint mission file: give it with --mission)" if node == "mission"
+                else "")
+        raise GliderConfigError(f"{path}: top-level key {node!r} has no 'ros__parameters'"
+                                + hint)
     extra = set(body) - {"ros__parameters"}
     if extra:
         raise GliderConfigError(
