@@ -270,7 +270,7 @@ def test_ctrl_c_is_one_line_and_status_130(tmp_path: Path) -> None:
                 os.killpg(proc.pid, signal.SIGKILL)
             proc.wait()
     assert (tmp_path / "err.txt").read_text().splitlines() == [
-        "glider-sweep: interrupted; the finished runs are in the journal: continue with "
+        f"glider-sweep: interrupted; the finished runs are in {out / JOURNAL}: continue with "
         "--resume"]
     deadline = time.monotonic() + 30
     while True:  # the cluster's processes (the same group) end with it

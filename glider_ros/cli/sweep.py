@@ -19,7 +19,7 @@ from pathlib import Path
 
 from glider_ros.cli.output import OneLineParser, fmt, pipe_safe, positive, positive_int
 from glider_ros.model.params import GliderConfigError
-from glider_ros.sweep.runner import Progress, SchedulerUnreachableError, execute
+from glider_ros.sweep.runner import JOURNAL, Progress, SchedulerUnreachableError, execute
 from glider_ros.sweep.spec import load_sweep
 
 PROG = "glider-sweep"
@@ -67,9 +67,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quiet", action="store_true", help="no progress line")
     args = ap.parse_args(argv)
     logging.getLogger("distributed").setLevel(logging.ERROR)
+    out = args.out or Path("runs") / f"sweep-{Path(args.file).stem}"
     try:
         sweep = load_sweep(args.file)
-        out = args.out or Path("runs") / f"sweep-{Path(args.file).stem}"
         result = execute(sweep, out, scheduler=args.scheduler, workers=args.workers,
                          chunk=args.chunk, resume=args.resume,
                          connect_timeout=args.connect_timeout,
@@ -78,8 +78,11 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{PROG}: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print(f"{PROG}: interrupted; the finished runs are in the journal: continue with "
-              "--resume", file=sys.stderr)
+        journal = out / JOURNAL
+        done = journal.is_file() and journal.stat().st_size > 0
+        print(f"{PROG}: interrupted; " + (f"the finished runs are in {journal}: continue "
+              "with --resume" if done else "no run had finished (nothing to resume)"),
+              file=sys.stderr)
         return 130
     s = result.summary
     print(f"sweep {sweep.file.name}: {s['runs']} runs, outcomes {fmt(s['outcomes'])}")
