@@ -280,6 +280,7 @@ def ensure_current_file(venv: Path) -> None:
     if out.is_file() or not redo('current file'):
         return
     log(f'writing {CURRENT_FILE}')
+    out.parent.mkdir(parents=True, exist_ok=True)  # git keeps no empty directory
     run([str(venv / 'bin' / 'glider-current-file'), str(out), '--if-missing'],
         f'writing {CURRENT_FILE}', env=venv_env(venv), quiet=True)
 
