@@ -228,14 +228,16 @@ def test_every_node_reports_diagnostics_at_1_hz(bag: Path, recorded_run: Path) -
     for node, reports in by_node.items():
         assert {name.split(': ')[1] for name in reports[-1][1]} == tasks[node]
         times = [t for t, _ in reports]
-        if node == 'recorder':
-            # it also reports at once when a topic's first message is written (a mission
-            # runner waits for that): at most one extra report a recorded topic, between its
-            # 1 Hz ones
-            extra = [b - a < 0.8e9 for a, b in itertools.pairwise(times)]
-            assert sum(extra) <= len(reader.topics(bag)), (node, extra)
-            times = [times[0]] + [b for b, short in zip(times[1:], extra, strict=True)
-                                  if not short]
+        # between the 1 Hz reports a node may report at once on an event: the recorder when
+        # a topic's first message is written (a mission runner waits for that), at most one
+        # a recorded topic; the others on a change of state (at most 2 in this mission)
+        cadence = [times[0]]  # each next report at least 0.8 s after the last kept
+        for t in times[1:]:
+            if t - cadence[-1] >= 0.8e9:
+                cadence.append(t)
+        extra = len(reader.topics(bag)) if node == 'recorder' else 2
+        assert len(times) - len(cadence) <= extra, (node, times)
+        times = cadence
         gaps = [(b - a) / 1e9 for a, b in itertools.pairwise(times)]
         assert len(times) >= 3 and 0.8 < sum(gaps) / len(gaps) < 1.3, (node, gaps)
         if node == 'recorder':
