@@ -14,6 +14,7 @@ import pytest
 
 from glider_ros.model.frames import euler_from_quat
 from glider_ros.model.guidance import GlideMode
+from glider_ros.model.outcome import Outcome
 from glider_ros.model.params import GliderConfigError, merge_parameter_files, merge_sections
 from glider_ros.model.scenario import load_scenario, scenario_from_parameters, scenario_path
 from glider_ros.model.sensors import surface_reading
@@ -135,3 +136,39 @@ def test_final_climb_on_the_estimate_ends_at_the_surface() -> None:
     assert res.x[-1, 2] == 0.0
     assert surfaced.t - unreachable.t <= 2 * sc.timing.guidance_period
     assert surfaced.t < 1000.0 < sc.info.time_limit
+
+
+@pytest.mark.parametrize(("name", "target"), [("aligned_3d", (200.0, 600.0, 0.0)),
+                                              ("target_700_100_2d", (1400.0, 0.0, 100.0))])
+def test_a_mission_begun_at_the_surface_after_another_dives_from_there(
+        name: str, target: tuple[float, float, float]) -> None:
+    # the graph's simulator flies one mission after another: the last one ended on the climb
+    # at the surface, and the glider held on it (4 periods more, as the guidance's end reached
+    # a loaded simulator in a CI run) rose out of the water once the next began: halted
+    m = build_mission(load_scenario(name))
+    assert m.run().outcome == Outcome.REACHED
+    loop, desc = m.loop, m.loop.description
+    for _ in range(4):
+        loop.step()
+    assert loop.guidance.at_surface(desc.depth(loop.x))
+    north, east, _ = desc.ned(loop.x)
+    loop.mission_begins(loop.k, loop.x)
+    loop.guidance.set_target(loop.t, target, loop.x)
+    ned = []
+    for _ in range(round(300.0 / loop.timing.control_period)):
+        loop.step()
+        ned.append(desc.ned(loop.x))
+    depth = [d for _, _, d in ned]
+    assert min(depth) >= -0.01 and max(depth) > 10.0
+    # the dive starts where the glider surfaced, on the down glide of every mission's start
+    np.testing.assert_allclose(ned[0], (north, east, 0.0), atol=0.01)
+
+
+def test_the_first_mission_starts_from_the_scenario_initial_state() -> None:
+    m = build_mission(load_scenario("aligned_3d"))
+    x0 = m.loop.x
+    m.loop.mission_begins(0, x0)  # sample 0: no mission before it
+    m.loop.step()
+    ref = build_mission(load_scenario("aligned_3d"))
+    ref.loop.step()
+    assert m.loop.x == ref.loop.x

@@ -77,7 +77,7 @@ from glider_ros.model.outcome import Outcome, OutcomeReason, final_outcome
 from glider_ros.model.params import GliderConfigError, Vehicle
 from glider_ros.model.scenario import Scenario, TimingConfig, config_dir
 from glider_ros.model.sensors import surface_reading
-from glider_ros.model.surface import SurfacePhase
+from glider_ros.model.surface import SurfacePhase, dive_state
 from glider_ros.model.track import MissionTrack, track_from_result
 from glider_ros.model.water_frame import WaterFrameGuidance
 from glider_ros.model.waypoint_guidance import WaypointGuidance
@@ -258,6 +258,9 @@ class ClosedLoop:
         Sensors and navigator (step 1 of the module docstring); None = the truth, unsampled.
     surface : SurfacePhase, optional
         The surface phase between dives (3D with a surfacing policy); None = never afloat.
+    dive : Equilibrium, optional
+        The down glide a mission begun at the surface starts on (:meth:`mission_begins`);
+        None = from the state as it is.
     ctd : CTD, optional
         The synthetic CTD, sampled every ``ctd_every`` periods at step 1 (its samples in
         :attr:`ctd_samples`); None = no CTD.
@@ -274,7 +277,8 @@ class ClosedLoop:
                  integrator: str = "rk4",
                  current: Current | None = None, onboard: Onboard | None = None,
                  surface: SurfacePhase | None = None, meter: EnergyMeter | None = None,
-                 ctd: CTD | None = None, ctd_every: int = 1) -> None:
+                 ctd: CTD | None = None, ctd_every: int = 1,
+                 dive: Equilibrium | None = None) -> None:
         if integrator not in ("rk4", "dop853"):
             raise ValueError(f"integrator must be 'rk4' or 'dop853', got {integrator!r}")
         if integrator == "dop853" and current is not None:
@@ -294,6 +298,8 @@ class ClosedLoop:
         self.command: Command | None = None
         self.onboard = onboard
         self.surface = surface
+        self.dive = dive
+        self._dive_next = False  # the next step inflects onto ``dive`` (mission_begins)
         self.meter = meter
         self.ctd, self.ctd_every = ctd, ctd_every
         self.ctd_samples: list[CTDSample] = []
@@ -324,9 +330,23 @@ class ClosedLoop:
         self.command = cmd
         return cmd
 
+    def mission_begins(self, k: int, x: Sequence[float]) -> None:
+        """A mission begins at sample ``k`` of state ``x`` (the simulator node's, which flies
+        one mission after another). A glider that ended the one before at the surface is
+        still on its climb there, and held on it would fly out of the water (the model has
+        no free surface): its next step inflects onto the down glide at the same point and
+        heading, the state a mission starts from (as :class:`SurfacePhase` after a fix)."""
+        afloat = self.surface is not None and self.surface.afloat
+        self._dive_next = (k > 0 and self.dive is not None and not afloat
+                           and self.guidance.at_surface(self.description.depth(x)))
+
     def advance(self, x: tuple[float, ...], cmd: Command) -> tuple[float, ...]:
-        """The state one control period after ``x`` with ``cmd`` held: integrated, or the
-        surface phase's while afloat for a fix."""
+        """The state one control period after ``x`` with ``cmd`` held: integrated, the
+        surface phase's while afloat for a fix, or the dive of :meth:`mission_begins`."""
+        if self._dive_next:
+            self._dive_next = False
+            assert self.dive is not None
+            return dive_state(x, self.dive, self.description)
         nxt = None
         if self.surface is not None:
             nxt = self.surface.next_state(x, self.t, self.setpoint.mode,
@@ -631,7 +651,7 @@ def build_mission(sc: Scenario, integrator: str = "rk4",
     ctd, ctd_every = build_ctd(sc, timing, current)
     loop = ClosedLoop(sc.vehicle, sc.info.model, ctrl, guidance, timing, x0,
                       integrator=integrator, current=current, onboard=onboard, surface=surface,
-                      meter=meter, ctd=ctd, ctd_every=ctd_every)
+                      meter=meter, ctd=ctd, ctd_every=ctd_every, dive=glides.down)
     target = None if sc.target is None else sc.target.position_ned
     route = None
     if plan is not None:

@@ -14,13 +14,14 @@ from collections.abc import Sequence
 
 from glider_ros.model.control import state3d_from_parts
 from glider_ros.model.current import Current
+from glider_ros.model.description import MODEL_3D, ModelDescription
 from glider_ros.model.dynamics import X3_DEPTH, X3_M_B, X3_POSITION, X3_QUATERNION, X3_R_P
 from glider_ros.model.equilibria import Equilibrium
 from glider_ros.model.frames import euler_from_quat, quat_from_euler
 from glider_ros.model.guidance import GlideMode
 from glider_ros.model.params import Vehicle
 
-__all__ = ["SurfacePhase"]
+__all__ = ["SurfacePhase", "dive_state"]
 
 _ZERO3 = (0.0, 0.0, 0.0)
 
@@ -49,9 +50,7 @@ class SurfacePhase:
         inflected state if it dives, else None (the dynamics integrate)."""
         if self.afloat and mode in (GlideMode.DOWN, GlideMode.TURN):
             self.afloat = False
-            north, east, _ = x[X3_POSITION]
-            psi, _, _ = euler_from_quat(x[X3_QUATERNION])
-            return self.dive.state3d((north, east, 0.0), psi)
+            return dive_state(x, self.dive, MODEL_3D)
         if not self.afloat:
             if mode != GlideMode.SURFACE or x[X3_DEPTH] > 0.0:
                 return None
@@ -73,3 +72,15 @@ class SurfacePhase:
         north, east, depth = x[X3_POSITION]
         vn, ve = self.current.velocity(t, north, east, 0.0)[:2]
         return (north + vn * h, east + ve * h, depth, *x[X3_POSITION.stop:])
+
+
+def dive_state(x: Sequence[float], dive: Equilibrium, model: ModelDescription
+               ) -> tuple[float, ...]:
+    """The glider of state ``x`` (of ``model``) on the ``dive`` glide at the surface (z = 0)
+    above its position, its heading kept: the state a dive starts from."""
+    x3 = model.to_3d(x)
+    north, east, _ = x3[X3_POSITION]
+    if model.planar:
+        return dive.state_planar(north, 0.0)
+    psi, _, _ = euler_from_quat(x3[X3_QUATERNION])
+    return dive.state3d((north, east, 0.0), psi)

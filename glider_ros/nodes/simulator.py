@@ -36,7 +36,9 @@ free surface; guidance ends a mission before that), an empty battery (the actuat
 for good: the pump pumps no more, the shifter holds; the state of zero charge is published
 first) and the time limit: the reason is then
 published once on ``simulator_halted`` (``std_msgs/String``, latched), where a mission runner
-reads it.
+reads it. The node flies every mission it is given, one after another: one begun with the
+glider at the surface after another dives from there
+(:meth:`glider_ros.model.simulate.ClosedLoop.mission_begins`).
 
 With onboard navigation (``navigation:`` source estimate, or a surfacing policy) the node
 also samples the scenario's sensors (:class:`glider_ros.model.sensors.Sensors`, seeded as
@@ -426,7 +428,10 @@ class SimulatorNode(GliderNode):
         self.markers.on_status(msg)
         state = mission_state_from_msg(msg.mission_state)
         end = 'complete' if state == MissionState.COMPLETE else 'ended'
+        idle = not self.gate.active
         self._do(self.gate.mission(state in _ACTIVE, time.monotonic(), end))
+        if idle and self.gate.active:  # surfaced at the last one's end: it dives from there
+            self.loop.mission_begins(self.gate.k, self.x)
 
     def _on_tick(self) -> None:
         if self.stats is not None:
