@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -10,15 +11,27 @@ import pytest
 from matplotlib.patches import Circle
 from test_bag_writer import _mission_bag
 
-from glider_ros.bag.analysis import MissionSeries, load_series, mission_metrics
+from glider_ros.bag.analysis import (
+    MissionSeries,
+    load_series,
+    mission_metrics,
+    stop_custom_data,
+)
+from glider_ros.bag.metadata import read_metadata_file, write_metadata_file
 from glider_ros.bag.plots import events, figures, plot_all
+from glider_ros.model.outcome import OutcomeReason
 
 
 @pytest.fixture(scope='module')
-def planar(tmp_path_factory: pytest.TempPathFactory) -> MissionSeries:
+def planar_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
     bag = tmp_path_factory.mktemp('plots') / 'mission'
     _mission_bag(bag)
-    return load_series(bag)
+    return bag
+
+
+@pytest.fixture(scope='module')
+def planar(planar_bag: Path) -> MissionSeries:
+    return load_series(planar_bag)
 
 
 def _labels(fig: object) -> list[str]:
@@ -133,3 +146,28 @@ def test_3d_path_is_to_scale_with_cylinder_and_events() -> None:
     assert [ax.get_ylabel() for ax in euler.axes] == ['yaw ψ (deg)', 'pitch θ (deg)',
                                                       'roll φ (deg)']
     assert 'ψ_d commanded (heading held)' in _labels(euler)
+
+
+@pytest.mark.parametrize(('stopped_by', 'stop', 'said'), [
+    ('wall_limit', OutcomeReason.WALL_LIMIT, ('timeout', 'wall_limit')),
+    ('interrupted', OutcomeReason.CANCELLED, ('aborted', 'cancelled'))])
+def test_a_run_the_runner_stopped_has_its_outcome(stopped_by: str, stop: OutcomeReason,
+                                                  said: tuple[str, str], planar_bag: Path,
+                                                  tmp_path: Path) -> None:
+    """A bag whose custom_data says the runner stopped the run (glider-mission's Ctrl-C or
+    --wall-limit): the metrics and every figure's title carry the outcome the run's summary
+    has, not the guidance's 'none' and INCOMPLETE."""
+    bag = tmp_path / 'mission'
+    shutil.copytree(planar_bag, bag)
+    info = read_metadata_file(bag)
+    info.custom_data.update(stop_custom_data(stopped_by, stop))
+    write_metadata_file(bag, info)
+    s = load_series(bag)
+    m = mission_metrics(s, bounds=(10.0, 40.0))
+    assert (m['outcome'], m['outcome_reason']) == said
+    head = f'{said[0]} ({said[1]}): {stopped_by}'
+    figs = figures(s, (10.0, 40.0), m)
+    for name, fig in figs.items():
+        assert fig._suptitle.get_text().startswith(f'{head} (it ends at t = '), name
+    report = {t.get_text() for ax in figs['report.png'].axes for t in ax.texts}
+    assert any(f'outcome: {head}' in text for text in report)

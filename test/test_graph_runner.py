@@ -24,6 +24,8 @@ from glider_msgs.msg import GuidanceStatus
 from rclpy.context import Context
 
 from glider_ros.bag import reader
+from glider_ros.bag.analysis import load_series
+from glider_ros.bag.plots import figures
 from glider_ros.model.scenario import config_dir
 from glider_ros.ros import qos
 from glider_ros.ros.graph import Graph
@@ -405,15 +407,26 @@ def test_ctrl_c_ends_with_the_flight_s_summary_and_a_complete_bag(
         ros_env: dict[str, str], tmp_path: Path) -> None:
     """SIGINT (Ctrl-C) of glider-mission in flight: exit 4 (aborted, cancelled), the summary
     with the wall time flown (it said 0.0 s and no real-time factor), a bag the recorder
-    closed itself holding every sample the runner received."""
-    code, doc, err, _ = kill_mid_mission(ros_env, tmp_path, 'runner', 8.0, '--no-analyze',
-                                         sig=signal.SIGINT)
+    closed itself holding every sample the runner received; every product of the run says
+    the same outcome: summary.json, its metrics, the bag's analysis/metrics.json and the
+    figures' titles (metrics.json said 'none', the figures INCOMPLETE)."""
+    code, doc, err, _ = kill_mid_mission(ros_env, tmp_path, 'runner', 8.0, sig=signal.SIGINT)
     assert code == 4, err
     assert (doc['stopped_by'], doc['outcome']) == ('interrupted', 'aborted')
     assert doc['wall_time_s'] > 0.5 and doc['real_time_factor'] > 0.0, doc['wall_time_s']
     assert doc['exit_codes']['recorder'] == 0 and not doc['notes'], doc['notes']
-    info = reader.summary(Path(doc['bag']))
+    bag = Path(doc['bag'])
+    info = reader.summary(bag)
     assert {t.name: t.message_count for t in info.topics}['/glider/odom'] >= doc['samples']
+    run = Path(doc['run_dir'])
+    summary = json.loads((run / 'summary.json').read_text())
+    analysed = json.loads((run / 'analysis' / 'metrics.json').read_text())
+    said = {(d['outcome'], d['outcome_reason'])
+            for d in (doc['metrics'], summary['metrics'], analysed)}
+    assert said == {('aborted', 'cancelled')} and summary['outcome'] == 'aborted', said
+    series = load_series(bag)
+    titles = {fig._suptitle.get_text() for fig in figures(series, (10.0, 40.0)).values()}
+    assert {t.split(' (it ends')[0] for t in titles} == {'aborted (cancelled): interrupted'}
 
 
 def test_recorder_killed_is_noticed_and_its_bag_recovered(ros_env: dict[str, str],

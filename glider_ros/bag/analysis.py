@@ -14,8 +14,10 @@ carries (:func:`energy_custom_data`; a bag without them: the defaults, said in
 ``energy.energy_figures``); with the navigator's topics (``nav/odom``, ``nav/current``,
 ``gps/fix``) the navigation metrics of the headless loop and the estimate's error
 (:func:`navigation_metrics`). The target is the last one the guidance
-status reported. A bag that ends before the guidance reported COMPLETE has the outcome
-``none`` unless its last status decided one.
+status reported. A bag that ends before the guidance reported COMPLETE has the outcome the
+mission runner wrote into its ``custom_data`` when it stopped the run (``stopped_by``,
+``stop_reason``: :func:`stop_custom_data`; Ctrl-C: ``aborted``, ``cancelled``), as its
+summary has; a bag without them ``none`` unless its last status decided one.
 
 Speed: only the four topics used are read, chunk by chunk (:func:`reader.read_topics`), and
 of each message only the fields used (:class:`reader.CdrReader`), not a full decode.
@@ -45,7 +47,7 @@ from glider_ros.model.energy import EnergyConfig, energy_metrics
 from glider_ros.model.guidance import GlideMode, GuidanceEvent, MissionState
 from glider_ros.model.navigation import CurrentEstimate
 from glider_ros.model.navigation import navigation_metrics as model_navigation_metrics
-from glider_ros.model.outcome import Outcome, OutcomeReason
+from glider_ros.model.outcome import Outcome, OutcomeReason, final_outcome
 from glider_ros.model.params import GliderConfigError, section_to_dataclass
 from glider_ros.model.track import MissionTrack, events_from_series
 from glider_ros.model.waypoint_metrics import (
@@ -392,6 +394,8 @@ def load_series(bag: str | os.PathLike[str]) -> MissionSeries:
         if state == MissionState.COMPLETE and t_complete is None:
             t_complete = t
     outcome, reason, miss = st_rows[-1][4] if st_rows else (0, 0, math.nan)
+    custom = reader.summary(bag).custom_data
+    outcome, reason = run_outcome(custom, _enum(Outcome, outcome), _enum(OutcomeReason, reason))
     return MissionSeries(
         t=rel(odom_t)[order], pos_ned=pose[:, [1, 0, 2]] * (1.0, 1.0, -1.0),
         euler=euler_ned_frd(pose[:, 3:7]), t_internal=rel(times(int_rows, internal)),
@@ -401,12 +405,10 @@ def load_series(bag: str | os.PathLike[str]) -> MissionSeries:
         xi_d=commands[:, 0], r_pd=commands[:, 1:4], m_bd=commands[:, 4], psi_d=commands[:, 5],
         t_state=rel(times(st_rows, status)),
         state=np.asarray([r[1] for r in st_rows], dtype=np.int64),
-        outcome=_enum(Outcome, outcome), outcome_reason=_enum(OutcomeReason, reason),
-        miss_distance=float(miss),
+        outcome=outcome, outcome_reason=reason, miss_distance=float(miss),
         t_complete=None if t_complete is None else float(t_complete),
         target_ned=target, status_target=status_target, status_events=reported,
-        custom_data=reader.summary(bag).custom_data,
-        t_current=rel(times(cur_rows, water)),
+        custom_data=custom, t_current=rel(times(cur_rows, water)),
         current_ne=np.asarray([r[1] for r in cur_rows], dtype=float).reshape(-1, 2),
         t_nav=rel(times(nav_rows, nav_odom)),
         nav_pos_ned=nav[:, [1, 0, 2]] * (1.0, 1.0, -1.0), nav_sigma=np.sqrt(nav[:, 3]),
@@ -419,6 +421,27 @@ def load_series(bag: str | os.PathLike[str]) -> MissionSeries:
         feedback=np.asarray([r[1] for r in fb_rows], dtype=float).reshape(-1, 8),
         feedback_goal=np.asarray([goals[r[2]] for r in fb_rows], dtype=np.int64),
         goal_status=goal_status)
+
+
+def stop_custom_data(stopped_by: str, stop: OutcomeReason) -> dict[str, str]:
+    """The ``custom_data`` entries the mission runner adds to its bag when it stopped the run
+    before the guidance completed the mission: what stopped it (``stopped_by``, as its
+    summary: ``interrupted``, ``wall_limit``, ...) and the outcome reason that makes
+    (``stop_reason``, :class:`~glider_ros.model.outcome.OutcomeReason` name, lower case)."""
+    return {'stopped_by': stopped_by, 'stop_reason': stop.name.lower()}
+
+
+def run_outcome(custom: dict[str, str], outcome: Outcome, reason: OutcomeReason
+                ) -> tuple[Outcome, OutcomeReason]:
+    """The mission's outcome from the guidance's last (``outcome``, ``reason``) and the bag's
+    ``custom_data``: the runner's ``stop_reason`` (:func:`stop_custom_data`) decides it as it
+    decided the run's summary (:func:`glider_ros.model.outcome.final_outcome`); without one,
+    or with one this version does not know, the guidance's stands."""
+    try:
+        stop = OutcomeReason[custom['stop_reason'].upper()]
+        return final_outcome(False, outcome, reason, stop)
+    except (KeyError, ValueError):
+        return outcome, reason
 
 
 def is_planar(s: MissionSeries) -> bool:

@@ -66,10 +66,24 @@ def _time_unit(s: MissionSeries) -> tuple[float, str]:
     return (3600.0, 'h') if span > _HOURS_AFTER else (1.0, 's')
 
 
+def _stopped_text(s: MissionSeries) -> str | None:
+    """How the mission runner stopped the run before the guidance completed the mission
+    (``custom_data`` ``stopped_by``): the outcome that made, e.g. ``aborted (cancelled):
+    interrupted``; None if it did not."""
+    stopped_by = s.custom_data.get('stopped_by')
+    if stopped_by is None:
+        return None
+    return f'{s.outcome.name.lower()} ({s.outcome_reason.name.lower()}): {stopped_by}'
+
+
 def _mark_incomplete(fig: Figure, s: MissionSeries) -> None:
-    if s.t_complete is None:
-        fig.suptitle(f'INCOMPLETE: no COMPLETE status in the bag (it ends at t = '
-                     f'{s.t[-1]:.0f} s)', color='red', fontweight='bold')
+    """Title a figure of a mission that did not complete: the outcome and what stopped the
+    run, or INCOMPLETE for a bag that just ends before the guidance's COMPLETE status."""
+    stopped = _stopped_text(s)
+    if stopped is not None or s.t_complete is None:
+        head = stopped or 'INCOMPLETE: no COMPLETE status in the bag'
+        fig.suptitle(f'{head} (it ends at t = {s.t[-1]:.0f} s)', color='red',
+                     fontweight='bold')
 
 
 def _first(times: np.ndarray, where: np.ndarray) -> float | None:
@@ -385,8 +399,12 @@ def euler_figure(s: MissionSeries, evts: Sequence[Event]) -> Figure:
 
 
 def _outcome_text(s: MissionSeries, metrics: dict[str, Any]) -> str:
-    """The mission outcome (and its reason) of the metrics; INCOMPLETE for a bag that ends
-    before the guidance's COMPLETE status."""
+    """The mission outcome (and its reason) of the metrics, with what stopped the run when
+    the runner stopped it; INCOMPLETE for a bag that just ends before the guidance's COMPLETE
+    status."""
+    stopped = _stopped_text(s)
+    if stopped is not None:
+        return stopped
     if s.t_complete is None:
         return 'INCOMPLETE (no COMPLETE status in the bag)'
     outcome = str(metrics.get('outcome') or 'none')
@@ -427,7 +445,8 @@ def report_figure(s: MissionSeries, bounds: tuple[float, float] | None,
     head.axis('off')
     head.set_title(_title(s, 'mission report'), fontsize=14, fontweight='bold', loc='left')
     head.text(0.0, 1.0, '\n'.join(_summary_lines(s, metrics)), va='top', fontsize=9,
-              family='monospace', color='k' if s.t_complete is not None else 'red')
+              family='monospace',
+              color='k' if s.t_complete is not None and _stopped_text(s) is None else 'red')
     path = fig.add_subplot(grid[1])
     if is_planar(s):
         _side_view(path, s, metrics, evts, bounds)

@@ -46,7 +46,9 @@ from rclpy.experimental import EventsExecutor
 from rclpy.validate_namespace import validate_namespace
 
 from glider_ros.atomic import atomic_open
-from glider_ros.bag.analysis import energy_custom_data
+from glider_ros.bag import reader
+from glider_ros.bag.analysis import energy_custom_data, stop_custom_data
+from glider_ros.bag.metadata import BagSummary, write_metadata_file
 from glider_ros.cli.output import (
     LiveLine,
     OneLineParser,
@@ -188,15 +190,19 @@ def recover_bag(bag: Path) -> str:
     return f'bag {bag} recovered: {report.message_count} messages'
 
 
-def bag_losses(bag: Path) -> dict[str, int] | None:
-    """Messages the recorder was told lost (bag metadata custom_data), per topic; None when
-    the bag does not say (not complete, or a recorder killed before it could)."""
-    from glider_ros.bag import reader
-
+def bag_info(bag: Path) -> BagSummary | None:
+    """The bag's metadata (one read for what the runner checks and adds), or None when it
+    has none to read (not complete, or a recorder killed before it could write it)."""
     try:
-        custom = reader.summary(bag).custom_data
+        return reader.summary(bag)
     except Exception:
         return None
+
+
+def bag_losses(info: BagSummary | None) -> dict[str, int] | None:
+    """Messages the recorder was told lost (bag metadata ``info``'s custom_data), per topic;
+    None when the bag does not say (no metadata, or a recorder killed before it could)."""
+    custom = info.custom_data if info is not None else {}
     if 'messages_lost' not in custom:
         return None
     pairs = (kv.rsplit('=', 1) for kv in custom.get('messages_lost_by_topic', '').split(',')
@@ -204,17 +210,13 @@ def bag_losses(bag: Path) -> dict[str, int] | None:
     return {topic: int(n) for topic, n in pairs}
 
 
-def bag_short_of(bag: Path, namespace: str, samples: int) -> str | None:
-    """What is missing when the bag's metadata counts fewer ``odom`` messages than the
-    ``samples`` the runner received (None: none missing, or no metadata to say)."""
-    from glider_ros.bag import reader
-
-    topic = f'{namespace.rstrip("/")}/odom'
-    try:
-        counts = {t.name: t.message_count for t in reader.summary(bag).topics}
-    except Exception:
+def bag_short_of(info: BagSummary | None, namespace: str, samples: int) -> str | None:
+    """What is missing when the bag's metadata ``info`` counts fewer ``odom`` messages than
+    the ``samples`` the runner received (None: none missing, or no metadata to say)."""
+    if info is None:
         return None
-    n = counts.get(topic, 0)
+    topic = f'{namespace.rstrip("/")}/odom'
+    n = {t.name: t.message_count for t in info.topics}.get(topic, 0)
     if n >= samples:
         return None
     return f'the bag holds {n} of the {samples} {topic} samples the runner received'
@@ -408,7 +410,8 @@ def run(sc: Scenario, *, lockstep: bool, rtf: float, namespace: str, record: boo
         notes.append(f'the recorder {graph["recorder"].exit_text()} while closing the bag; '
                      + recover_bag(bag))
         say(notes[-1])
-    lost = bag_losses(bag) if 'recorder' in graph else None
+    info = bag_info(bag) if 'recorder' in graph else None
+    lost = bag_losses(info)
     if lost:
         notes.append(f'the recorder lost {sum(lost.values())} message(s): ' + ', '.join(
             f'{topic} {n}' for topic, n in lost.items()))
@@ -419,8 +422,11 @@ def run(sc: Scenario, *, lockstep: bool, rtf: float, namespace: str, record: boo
         # the controller flew to the surface without guidance: that is why it halted
         stop = OutcomeReason.GUIDANCE_LOST
         reason = f'{reason} (controller: {watch.guidance_lost})'
+    if info is not None and stop is not None:  # the bag says what the summary says
+        info.custom_data.update(stop_custom_data(stopped_by, stop))
+        write_metadata_file(bag, info)
     res = watch.track(stop)
-    short = bag_short_of(bag, namespace, len(res.t)) if 'recorder' in graph else None
+    short = bag_short_of(info, namespace, len(res.t))
     if short:
         notes.append(short)
         say(short)
