@@ -1,0 +1,46 @@
+"""What glider-mission checks in the bag its recorder closed, from ONE read of its metadata:
+the messages the recorder lost, the odometry samples it holds, and (test_graph_runner) the
+outcome it adds when the runner stopped the run."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from nav_msgs.msg import Odometry
+from rclpy.qos import QoSProfile
+from rclpy.serialization import serialize_message
+
+from glider_ros.bag.qos import qos_to_dict
+from glider_ros.bag.writer import BagWriter
+from glider_ros.cli.mission import bag_info, bag_losses, bag_short_of
+
+NS = 1_000_000_000
+
+
+def _bag(path: Path, odom: int, **custom: str) -> Path:
+    with BagWriter(path, custom_data=custom) as w:
+        topic = w.add_topic('/glider/odom', 'nav_msgs/msg/Odometry',
+                            [qos_to_dict(QoSProfile(depth=10))])
+        for k in range(odom):
+            w.write(topic, serialize_message(Odometry()), 1_700_000_000 * NS + k * NS)
+    return path
+
+
+def test_losses_and_samples_come_from_one_metadata_read(tmp_path: Path) -> None:
+    info = bag_info(_bag(tmp_path / 'bag', 5, messages_lost='3',
+                         messages_lost_by_topic='/glider/odom=2,/glider/setpoint=1'))
+    assert info is not None
+    assert bag_losses(info) == {'/glider/odom': 2, '/glider/setpoint': 1}
+    assert bag_short_of(info, '/glider', 5) is None
+    assert bag_short_of(info, '/glider/', 7) == ('the bag holds 5 of the 7 /glider/odom '
+                                                 'samples the runner received')
+    assert bag_short_of(info, '/other', 1) == ('the bag holds 0 of the 1 /other/odom '
+                                               'samples the runner received')
+
+
+def test_a_bag_without_metadata_says_nothing(tmp_path: Path) -> None:
+    """No metadata.yaml (a recorder killed before it wrote one): no losses, no shortfall."""
+    assert bag_info(tmp_path / 'nothing') is None
+    assert bag_losses(None) is None and bag_short_of(None, '/glider', 10) is None
+    info = bag_info(_bag(tmp_path / 'bag', 1))  # a recorder that did not count losses
+    assert info is not None and bag_losses(info) is None
