@@ -5,6 +5,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import re
 import signal
 import struct
 import sys
@@ -83,6 +84,21 @@ def test_round_trip_without_loss(node_process: Start, tmp_path: Path) -> None:
     with AnyReader([bag]) as any_reader:
         theirs = [hashlib.sha256(raw).digest() for _, _, raw in any_reader.messages()]
     assert ours == theirs
+
+
+def test_take_pause_batches_the_takes_without_loss(node_process: Start, tmp_path: Path) -> None:
+    """After each take the recorder sleeps ``take_pause``: at most one wake-up per pause
+    takes messages (1,000 msg/s arrive; each wake-up takes a batch), and none is lost."""
+    bag = tmp_path / 'paused'
+    t0 = time.monotonic()
+    rec = _recorder(node_process, bag, '--ros-args', '-p', 'take_pause:=0.2')
+    published = _published(_synthetic(node_process, count=500, rate=250.0), timeout=60.0)
+    assert rec.stop() == 0, rec.output()
+    elapsed = time.monotonic() - t0  # bounds the recorder's own run
+    assert published == dict.fromkeys(TOPIC_NAMES, 500)
+    assert {t.name: t.message_count for t in reader.summary(bag).topics} == published
+    takes = int(re.search(r'; (\d+) takes\)', rec.output()).group(1))
+    assert 1 <= takes <= elapsed / 0.2 + 1, (takes, elapsed)
 
 
 def test_payloads_byte_identical(node_process: Start, tmp_path: Path) -> None:

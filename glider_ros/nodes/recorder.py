@@ -59,6 +59,11 @@ LOST_LOG_PERIOD = 5.0  # s between two warnings about lost messages on one topic
 _TAKE_BURST = 2000  # messages taken from one subscription before the others get a turn
 #: s between looks for a topic's first message written (then /diagnostics goes out at once)
 FIRST_MESSAGE_LOOK = 0.05
+#: s the loop sleeps after it took messages: the next wake-up takes what came meanwhile (at
+#: 1,000 periods/s about 60 messages) instead of one; the recorder's CPU per lockstep period
+#: halves (aligned_3d: 0.33-0.42 -> 0.17-0.19 ms, bench/bench_graph.py). The queues (queue_depth)
+#: hold seconds of messages, so nothing is lost; the bag is at most this much behind.
+TAKE_PAUSE = 0.01
 
 
 def import_message_type(type_name: str) -> type:
@@ -91,7 +96,8 @@ class Recorder(Node):
     Parameters (ROS, read-only): ``bag`` (directory), ``topics`` (names, relative ones
     resolved in the node's namespace; none = every discovered topic except /rosout and
     /parameter_events), ``discovery_period`` (s), ``queue_depth`` (DDS reader queue per
-    topic, messages), ``flush_period`` (s), ``max_bag_size`` (bytes per MCAP file), ``compression``
+    topic, messages), ``take_pause`` (s slept after a take, :data:`TAKE_PAUSE`),
+    ``flush_period`` (s), ``max_bag_size`` (bytes per MCAP file), ``compression``
     (zstd|lz4|none), ``custom_data`` (``key=value`` strings for metadata.yaml).
     """
 
@@ -105,6 +111,8 @@ class Recorder(Node):
                 ('topics', list(topics or ['']), 'topics to record; none given: all'),
                 ('discovery_period', 0.5, 's between looks for new topics', 0.01),
                 ('queue_depth', 10000, 'DDS reader queue per topic (messages)', 1),
+                ('take_pause', TAKE_PAUSE, 's slept after messages were taken, so that the next '
+                 'wake-up takes a batch (0: every wake-up)', 0.0, 1.0),
                 ('flush_period', 1.0, 's between chunk flushes (the loss bound on SIGKILL)', 0.0),
                 ('max_bag_size', DEFAULT_MAX_BAG_SIZE,
                  'bytes per MCAP file before the next one is started', 1),
@@ -115,6 +123,9 @@ class Recorder(Node):
         self._wanted = {self.resolve_topic_name(t) for t in wanted} or None
         self._discovery_period = float(values['discovery_period'])
         self._depth = int(values['queue_depth'])
+        self._take_pause = float(values['take_pause'])
+        #: wake-ups that took messages (with ``take_pause`` at most one per pause)
+        self.takes = 0
         custom = dict(kv.split('=', 1) for kv in values['custom_data'] if '=' in kv)
         if values['compression'] not in COMPRESSION:
             raise GliderConfigError(f"parameter compression: {values['compression']!r} is not "
@@ -278,7 +289,10 @@ class Recorder(Node):
                 written = sum(1 for n in self.writer.counts.values() if n)
                 self.publish_diagnostics()
                 next_report = now + diagnostics.PERIOD
-            self.spin_once(min(0.1, self._discovery_period))
+            if self.spin_once(min(0.1, self._discovery_period)):
+                self.takes += 1
+                # let a batch gather (a wake-up per message costs the recorder twice the CPU)
+                time.sleep(self._take_pause)
             self.writer.maybe_flush()
 
     def close(self) -> None:
@@ -294,7 +308,8 @@ class Recorder(Node):
         custom['messages_lost_by_topic'] = ','.join(f'{k}={v}' for k, v in sorted(lost.items()))
         self.writer.close()
         counts = ', '.join(f'{k}: {v}' for k, v in self.writer.counts.items())
-        self.get_logger().info(f'bag {self.writer.bag_dir} closed ({counts or "no topics"})')
+        self.get_logger().info(f'bag {self.writer.bag_dir} closed ({counts or "no topics"}; '
+                               f'{self.takes} takes)')
 
 
 def _unused_callback(_msg: bytes) -> None:
