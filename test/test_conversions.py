@@ -8,6 +8,8 @@ import numpy as np
 import pytest
 from geometry_msgs.msg import PointStamped
 from glider_msgs.msg import GlideSetpoint
+from nav_msgs.msg import Odometry
+from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import NavSatStatus
 
 from glider_ros.model.dynamics import planar_from_state3d, state3d_from_planar
@@ -40,6 +42,23 @@ def _flu_to_enu_matrix(x: float, y: float, z: float, w: float) -> np.ndarray:
 def test_stamp_round_trip() -> None:
     assert c.stamp_to_ns(STAMP) == 1_234_567_890_123
     assert (STAMP.sec, STAMP.nanosec) == (1234, 567_890_123)
+
+
+def test_header_stamp_from_the_serialized_message() -> None:
+    """The stamp read from the CDR bytes is the deserialized one's, for any header length
+    after it and both byte orders; what cannot be a message with a header is refused."""
+    for t_ns in (0, 100_000_000, 2_458_123_456_789, 2**31 * 1_000_000_000 - 1):
+        odom = Odometry()
+        odom.header.stamp, odom.header.frame_id = c.ns_to_stamp(t_ns), 'odom' * (t_ns % 7)
+        data = serialize_message(odom)
+        assert c.header_stamp_ns(data) == t_ns
+        assert c.header_stamp_ns(data[:1] + b'\x00' + data[2:4] + data[4:8][::-1]
+                                 + data[8:12][::-1] + data[12:]) == t_ns  # big endian
+        assert c.stamp_to_ns(deserialize_message(data, Odometry).header.stamp) == t_ns
+    for bad in (b'', b'\x00\x01\x00\x00', b'\x01\x00' + bytes(10),
+                b'\x00\x01\x00\x00' + bytes(4) + (10**9).to_bytes(4, 'little')):
+        with pytest.raises(c.ConversionError):
+            c.header_stamp_ns(bad)
 
 
 def test_heading_north_is_enu_yaw_90() -> None:

@@ -50,6 +50,7 @@ from nav_msgs.msg import Odometry
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.action.server import ServerGoalHandle
 from rclpy.clock import Clock, ClockType
+from rclpy.serialization import deserialize_message
 from rclpy.task import Future
 from sensor_msgs.msg import BatteryState, FluidPressure
 
@@ -65,6 +66,7 @@ from glider_ros.ros.conversions import (
     ConversionError,
     battery_fraction_from_msg,
     current_estimate_from_msg,
+    header_stamp_ns,
     ns_to_stamp,
     pose_twist_from_odometry,
     pressure_from_msg,
@@ -108,6 +110,9 @@ class GuidanceNode(GliderNode):
         self.briefing = None if loop.onboard is None else loop.onboard.briefing
         self.on_estimate = nav.estimate
         self._odom: Odometry | None = None
+        self._odom_ns = -1  # stamp of the latest odom sample (ns)
+        # the latest sample while guidance is not due, kept serialized (_latest_odom)
+        self._odom_raw: bytes | None = None
         self._nav_odom: Odometry | None = None  # the navigator's estimate (on the estimate)
         self._nav_current: NavCurrent | None = None  # its briefing (onboard navigation)
         self._pressure: FluidPressure | None = None  # the depth flown once navigation is lost
@@ -129,7 +134,8 @@ class GuidanceNode(GliderNode):
         self.pub_estimate = None if not flown else self.create_publisher(
             Vector3Stamped, 'water_current_estimate', qos.STATE)
         self._estimate_msg = Vector3Stamped()
-        self.subscribe(Odometry, 'odom', self._on_odom, qos.STATE)
+        # raw: in lockstep only the due samples are deserialized (_on_odom_raw)
+        self.subscribe(Odometry, 'odom', self._on_odom_raw, qos.STATE, raw=True)
         if self.on_estimate:
             self.subscribe(Odometry, 'nav/odom', self._on_nav_odom, qos.STATE)
             self.subscribe(FluidPressure, 'pressure', self._on_pressure, qos.STATE)
@@ -175,7 +181,7 @@ class GuidanceNode(GliderNode):
     def _state(self, msg: Odometry | None = None) -> tuple[float, tuple[float, ...]]:
         """(t, state) of the latest odom sample (or of ``msg``), t = k * control_period as
         headless."""
-        msg = self._odom if msg is None else msg
+        msg = self._latest_odom() if msg is None else msg
         assert msg is not None
         x3 = pose_twist_from_odometry(msg) + _NOT_ON_ODOM
         return self._k(msg) * self.period, self.model.from_3d(x3)
@@ -230,13 +236,41 @@ class GuidanceNode(GliderNode):
         self._nav_current = msg
         self._lockstep_step(self._k(msg))
 
+    def _on_odom_raw(self, data: bytes) -> None:
+        """A lockstep sample guidance is not due on (3D: 9 of 10) is only a sign that the
+        simulator stepped: kept serialized, deserialized if asked for (:meth:`_latest_odom`);
+        the others go to :meth:`_on_odom`."""
+        t_ns = header_stamp_ns(data)
+        if (self.lockstep and self._odom is not None and not self.on_estimate
+                and self.guidance.mission_state in _ACTIVE
+                and round(t_ns / self.period_ns) % self.every != 0):
+            if t_ns != self._odom_ns:
+                self.controller_watch.new_sample()
+            self._odom_ns, self._odom_raw = t_ns, data
+            return
+        self._on_odom(deserialize_message(data, Odometry))
+
+    def _latest_odom(self) -> Odometry | None:
+        """The latest odom sample (a kept serialized one deserialized now; a non-finite one
+        refused, the one before it kept)."""
+        data, self._odom_raw = self._odom_raw, None
+        if data is not None:
+            msg = deserialize_message(data, Odometry)
+            try:
+                pose_twist_from_odometry(msg)
+                self._odom = msg
+            except ConversionError as exc:
+                self.refusals.refuse('odom', str(exc))
+        return self._odom
+
     def _on_odom(self, msg: Odometry) -> None:
         pose_twist_from_odometry(msg)  # refuses a non-finite sample before it is kept
         first = self._odom is None
+        t_ns = stamp_to_ns(msg.header.stamp)
         # a new sample: the simulator stepped (a republished one, as while it waits, is not)
-        if not first and msg.header.stamp != self._odom.header.stamp:
+        if not first and t_ns != self._odom_ns:
             self.controller_watch.new_sample()
-        self._odom = msg
+        self._odom, self._odom_ns, self._odom_raw = msg, t_ns, None
         if first:
             # offered only now: a client waiting for the service (ros2 service call) would
             # otherwise call as soon as the node is up, before any odom, and be refused
@@ -338,7 +372,8 @@ class GuidanceNode(GliderNode):
         g = self.guidance
         msg = GuidanceStatus()
         if stamp is None:
-            stamp = self._odom.header.stamp if self._odom is not None else ns_to_stamp(0)
+            odom = self._latest_odom()
+            stamp = odom.header.stamp if odom is not None else ns_to_stamp(0)
         msg.header.stamp = stamp
         msg.header.frame_id = self.odom_frame
         msg.mission_state = int(g.mission_state)

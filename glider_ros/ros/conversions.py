@@ -12,6 +12,7 @@ Every function here is pure (no node, no graph) and refuses non-finite numbers w
 from __future__ import annotations
 
 import math
+import struct
 from collections.abc import Sequence
 
 from builtin_interfaces.msg import Time
@@ -70,6 +71,23 @@ def ns_to_stamp(t_ns: int) -> Time:
 def stamp_to_ns(stamp: Time) -> int:
     """builtin_interfaces/Time -> integer nanoseconds."""
     return stamp.sec * 1_000_000_000 + stamp.nanosec
+
+
+#: CDR encapsulation identifiers (the first two bytes of a serialized message) -> byte order
+_CDR_ORDER = {b'\x00\x00': '>', b'\x00\x01': '<'}
+
+
+def header_stamp_ns(data: bytes) -> int:
+    """Stamp (integer ns) of a serialized message whose first field is a std_msgs/Header,
+    without deserializing it: after the 4-byte CDR encapsulation header come the stamp's
+    int32 sec and uint32 nanosec. ConversionError if ``data`` cannot be one."""
+    order = _CDR_ORDER.get(bytes(data[:2]))
+    if order is None or len(data) < 12:
+        raise ConversionError(f'not a CDR message with a header ({len(data)} bytes)')
+    sec, nanosec = struct.unpack_from(order + 'iI', data, 4)
+    if nanosec >= 1_000_000_000:
+        raise ConversionError(f'stamp nanosec {nanosec} out of range')
+    return sec * 1_000_000_000 + nanosec
 
 
 # ---------------------------------------------------------------- frames
