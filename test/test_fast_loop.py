@@ -4,6 +4,7 @@ scenarios and random sweep samples give the same closest approach and surfacing 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -116,8 +117,6 @@ def test_fast_loop_refuses_what_it_does_not_model(tmp_path: Path) -> None:
 
 
 def test_time_limit_ends_the_fast_run_like_the_scalar() -> None:
-    import dataclasses
-
     sc = load_scenario("aligned_3d")
     sc = dataclasses.replace(sc, info=dataclasses.replace(sc.info, time_limit=300.0))
     ref, fast = build_mission(sc).run(), run_fast(build_mission(sc))
@@ -134,3 +133,36 @@ def test_fast_loop_refuses_onboard_navigation() -> None:
                 run_fast(mission)
             return
     pytest.fail("no scenario flies onboard navigation")
+
+
+_SECOND_PROCESS = """
+import dataclasses
+from glider_ros.model.fast import kernels, run_fast
+from glider_ros.model.fast.cache import is_compiled
+from glider_ros.model.scenario import load_scenario
+from glider_ros.model.simulate import build_mission
+cached = is_compiled()
+sc = load_scenario("aligned_3d")
+run_fast(build_mission(dataclasses.replace(sc, info=dataclasses.replace(sc.info, time_limit=2.0))))
+st = kernels.run_loop.stats
+print(cached, sum(st.cache_hits.values()), sum(st.cache_misses.values()))
+"""
+
+
+def test_a_second_process_loads_the_compiled_loop_from_the_disk_cache() -> None:
+    """Once compiled (here, by this module's runs), the loop is in numba's on-disk cache: a
+    new process (the next sweep) finds it there (what glider-sweep checks before it says
+    "compiling") and loads it, no compile (a cache miss)."""
+    import subprocess
+    import sys
+
+    from glider_ros.model.fast.cache import cache_directory, is_compiled
+
+    sc = load_scenario("aligned_3d")
+    run_fast(build_mission(dataclasses.replace(sc, info=dataclasses.replace(sc.info,
+                                                                            time_limit=2.0))))
+    assert is_compiled() and cache_directory() is not None
+    assert any(Path(cache_directory()).glob("kernels.run_loop-*.nbi"))
+    done = subprocess.run([sys.executable, "-c", _SECOND_PROCESS], capture_output=True,
+                          text=True, timeout=300, check=True)
+    assert done.stdout.split() == ["True", "1", "0"], done.stdout + done.stderr

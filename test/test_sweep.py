@@ -20,7 +20,7 @@ import pytest
 from glider_ros.cli.sweep import main as sweep_main
 from glider_ros.model.params import GliderConfigError
 from glider_ros.sweep.results import wilson_interval
-from glider_ros.sweep.runner import JOURNAL, TABLE, execute
+from glider_ros.sweep.runner import JOURNAL, STAMP, TABLE, _prepare_dir, execute
 from glider_ros.sweep.spec import load_sweep
 
 BIN = Path(sys.executable).parent
@@ -281,6 +281,42 @@ def test_ctrl_c_is_one_line_and_status_130(tmp_path: Path) -> None:
         assert time.monotonic() < deadline, "a process of the sweep outlived it"
         time.sleep(0.2)
     assert (out / JOURNAL).read_text().splitlines()
+
+
+def test_ctrl_c_before_the_first_run_says_no_run_had_finished(tmp_path: Path) -> None:
+    """Ctrl-C while the fast loop compiles (an empty numba cache: before any run can
+    finish): the compile was said once on stderr before it began, naming the cache (the
+    first sweep compiled for minutes without a word); then one line, 130; nothing
+    half-written (the stamp alone: no journal, table, summary or figures), and the same
+    --out starts afresh without --resume (the stamp refused it)."""
+    cache = tmp_path / "numba"
+    f = sweep_file(tmp_path, samples=4)
+    out = tmp_path / "out"
+    err_file = tmp_path / "err.txt"
+    with open(err_file, "w") as err:
+        proc = subprocess.Popen(
+            [str(BIN / "glider-sweep"), str(f), "--out", str(out), "--workers", "1",
+             "--quiet"], stdout=subprocess.DEVNULL, stderr=err, start_new_session=True,
+            env=dict(os.environ, NUMBA_CACHE_DIR=str(cache)),
+            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+        try:
+            deadline = time.monotonic() + 120
+            while "compiling" not in err_file.read_text():
+                assert proc.poll() is None, err_file.read_text()
+                assert time.monotonic() < deadline, "no compile notice in 120 s"
+                time.sleep(0.1)
+            os.killpg(proc.pid, signal.SIGINT)
+            assert proc.wait(timeout=120) == 130
+        finally:
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    notice, *rest = err_file.read_text().splitlines()
+    assert notice.startswith("glider-sweep: compiling the fast closed loop")
+    assert f"cached in {cache}" in notice
+    assert rest == ["glider-sweep: interrupted; no run had finished (nothing to resume)"]
+    assert [p.name for p in out.iterdir()] == [STAMP]
+    _prepare_dir(out, load_sweep(f), resume=False)  # not "already holds a sweep"
 
 
 def test_worker_killed_mid_sweep_loses_and_doubles_nothing(tmp_path: Path, node_process) -> None:

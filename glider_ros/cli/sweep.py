@@ -73,7 +73,9 @@ def main(argv: list[str] | None = None) -> int:
         result = execute(sweep, out, scheduler=args.scheduler, workers=args.workers,
                          chunk=args.chunk, resume=args.resume,
                          connect_timeout=args.connect_timeout,
-                         progress=None if args.quiet else _ProgressLine())
+                         progress=None if args.quiet else _ProgressLine(),
+                         notice=lambda text: print(f"{PROG}: {text}", file=sys.stderr,
+                                                   flush=True))
     except (GliderConfigError, SchedulerUnreachableError, OSError) as exc:
         print(f"{PROG}: {exc}", file=sys.stderr)
         return 2

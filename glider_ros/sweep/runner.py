@@ -84,7 +84,10 @@ def _prepare_dir(out: Path, sweep: Sweep, resume: bool) -> None:
     stamp = out / STAMP
     doc = {"sweep_file": str(sweep.file), "fingerprint": fingerprint(sweep),
            "seed": sweep.seed, "samples": sweep.samples}
-    if (out / JOURNAL).exists() or stamp.exists():
+    journal = out / JOURNAL
+    # finished runs are not to be lost; a sweep stopped before its first run left only the
+    # stamp: it starts afresh
+    if (journal.is_file() and journal.stat().st_size > 0) or (out / TABLE).exists():
         if not resume:
             raise GliderConfigError(f"{out} already holds a sweep: add --resume to continue "
                                     "it, or give another --out")
@@ -95,11 +98,22 @@ def _prepare_dir(out: Path, sweep: Sweep, resume: bool) -> None:
     atomic_write(stamp, (json.dumps(doc, indent=2) + "\n").encode())
 
 
-def _warm_up(sweep: Sweep, values: tuple[tuple[float, ...], ...]) -> None:
+def _warm_up(sweep: Sweep, values: tuple[tuple[float, ...], ...],
+             notice: Callable[[str], None] | None = None) -> None:
     """Compile (or load from the numba cache) the fast loop in this process, with a few
-    periods of one run, so the local workers load the cache instead of compiling."""
+    periods of one run, so the local workers load the cache instead of compiling; before a
+    compile, ``notice`` is told so once (it takes minutes: the user must not think the
+    sweep hangs), with where numba caches it."""
     from glider_ros.model.fast import run_fast
+    from glider_ros.model.fast.cache import cache_directory, is_compiled
     from glider_ros.model.simulate import build_mission
+
+    if notice is not None and not is_compiled():
+        where = cache_directory()
+        notice("compiling the fast closed loop, a minute or more (once; cached in "
+               f"{where})" if where else "compiling the fast closed loop, a minute or more "
+               "(numba finds no writable cache directory: every sweep compiles it again; "
+               "set NUMBA_CACHE_DIR to one)")
 
     sc = sweep.scenario_for(values)
     short = dataclasses.replace(sc, info=dataclasses.replace(
@@ -161,7 +175,8 @@ def _connect(scheduler: str | None, workers: int, timeout: float) -> tuple[Any, 
 def execute(sweep: Sweep, out: Path, *, scheduler: str | None = None,
             workers: int | None = None, chunk: int | None = None, resume: bool = False,
             connect_timeout: float = 5.0,
-            progress: Callable[[Progress], None] | None = None) -> SweepOutput:
+            progress: Callable[[Progress], None] | None = None,
+            notice: Callable[[str], None] | None = None) -> SweepOutput:
     """Run the pending runs of ``sweep`` into ``out`` and write the results.
 
     Parameters
@@ -195,7 +210,7 @@ def execute(sweep: Sweep, out: Path, *, scheduler: str | None = None,
     try:
         if pending:
             if sweep.loop == "fast" and scheduler is None:
-                _warm_up(sweep, pending[0][1])
+                _warm_up(sweep, pending[0][1], notice)
             client, cluster = _connect(scheduler, n_workers, connect_timeout)
             try:
                 if scheduler is not None:

@@ -40,9 +40,23 @@ import math
 
 import numba
 import numpy as np
+from numba.core.caching import FunctionCache
 
-# NUMBA_CACHE_DIR (numba's own variable) moves the compiled cache off the source tree.
-_JIT = {"cache": True, "nogil": True, "error_model": "numpy"}
+
+def _can_cache() -> bool:
+    """Whether numba finds a writable directory to cache this file's compiled functions in
+    (``NUMBA_CACHE_DIR``, numba's own variable; else ``__pycache__`` beside the source; else
+    the user's cache directory, as for a read-only install). Without one a ``cache=True``
+    function cannot even be defined: the loop is then compiled in every process."""
+    try:
+        FunctionCache(_can_cache)
+    except RuntimeError:  # numba: "no locator available"
+        return False
+    return True
+
+
+CACHED = _can_cache()
+_JIT = {"cache": CACHED, "nogil": True, "error_model": "numpy"}
 
 # --- indices of the packed arrays (module docstring)
 CTL_K_P1, CTL_K_D1, CTL_K_P2, CTL_K_D2, CTL_K_P3, CTL_K_D3, CTL_K_PM, CTL_HEAD_MAX = range(8)
