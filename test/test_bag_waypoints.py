@@ -18,9 +18,10 @@ from rclpy.serialization import serialize_message
 from std_msgs.msg import Header
 
 from glider_ros.bag.analysis import load_series, mission_metrics
-from glider_ros.bag.plots import plot_all
+from glider_ros.bag.plots import figures, plot_all
 from glider_ros.bag.qos import qos_to_dict
 from glider_ros.bag.writer import BagWriter
+from glider_ros.cli.mission import recorder_custom_data
 from glider_ros.model.mission import apply_mission, load_mission
 from glider_ros.model.scenario import load_scenario
 from glider_ros.model.simulate import build_mission
@@ -49,12 +50,12 @@ def _write_bag(tmp_path: Path, waypoints: str) -> tuple[Path, dict]:
     plan = load_mission(tmp_path / 'two.yaml')
     sc = apply_mission(load_scenario(plan.base), plan)
     res = build_mission(sc, plan=plan).run()
-    g = sc.guidance
     bag = tmp_path / 'bag'
     qos = [qos_to_dict(QoSProfile(depth=10))]
     every = round(sc.timing.guidance_period / sc.timing.control_period)
-    custom = {'d_min': str(g.d_min), 'd_max': str(g.d_max), 'model': '3d',
-              'surface_depth': str(g.surface_depth), 'waypoints': waypoints}
+    # what glider-mission gives its recorder, with the waypoints entry under test
+    custom = dict(kv.split('=', 1) for kv in recorder_custom_data(sc, plan))
+    custom['waypoints'] = waypoints
     with BagWriter(bag, custom_data=custom) as w:
         odom = w.add_topic('/glider/odom', 'nav_msgs/msg/Odometry', qos)
         internal = w.add_topic('/glider/internal_state', 'glider_msgs/msg/InternalState', qos)
@@ -96,7 +97,15 @@ def test_bag_waypoint_figures_match_headless(tmp_path: Path) -> None:
         assert a['closest_approach_m'] == pytest.approx(b['closest_approach_m'], abs=0.05)
         assert a['reached_time_s'] == pytest.approx(b['reached_time_s'], abs=1e-6)
         assert a['arrival_radius_m'] == b['arrival_radius_m'] == 40.0
-    files = plot_all(series, tmp_path / 'out', metrics=mission_metrics(series))
+    metrics = mission_metrics(series)
+    assert (metrics['mission'], metrics['scenario']) == ('two', plan.base)
+    # the titles name the mission, its base scenario second (they named aligned_3d alone)
+    figs = figures(series, None, metrics)
+    titles = [ax.get_title() for fig in figs.values() for ax in fig.axes if '(' in ax.get_title()]
+    assert titles and all(t.endswith(f'(mission two over {plan.base})') for t in titles), titles
+    report = {t.get_text() for ax in figs['report.png'].axes for t in ax.texts}
+    assert any(text.startswith(f'mission two over {plan.base}, model 3D') for text in report)
+    files = plot_all(series, tmp_path / 'out', metrics=metrics)
     assert tmp_path / 'out' / 'waypoints.png' in files
     assert (tmp_path / 'out' / 'waypoints.png').stat().st_size > 10_000
 

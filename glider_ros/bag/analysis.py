@@ -514,8 +514,9 @@ def mission_metrics(s: MissionSeries, surface_depth: float | None = None,
     m['ballast_pumped_kg'] = (float(np.trapezoid(np.abs(s.m_b_dot), s.t_internal))
                               if len(s.t_internal) > 1 else 0.0)
     m['mass_travel_m'] = float(np.linalg.norm(np.diff(s.r_p, axis=0), axis=1).sum())
-    if 'scenario' in s.custom_data:
-        m['scenario'] = s.custom_data['scenario']
+    for key in ('scenario', 'mission'):  # a waypoint mission's name, and its base scenario
+        if key in s.custom_data:
+            m[key] = s.custom_data[key]
     via = None
     if 'waypoints' in s.custom_data:  # a waypoint mission: per-waypoint figures
         track = series_track(s)

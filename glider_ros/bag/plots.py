@@ -204,9 +204,18 @@ def _points(ax: Axes, s: MissionSeries, metrics: dict[str, Any], evts: Sequence[
                         fontsize=8, color='tab:purple')
 
 
+def _run_name(s: MissionSeries) -> str | None:
+    """What flew: ``mission M over S`` for a waypoint mission (custom_data ``mission``, its
+    base scenario second), else the scenario's name (None if the bag does not say)."""
+    scenario, mission = s.custom_data.get('scenario'), s.custom_data.get('mission')
+    if mission is not None:
+        return f'mission {mission}' + (f' over {scenario}' if scenario else '')
+    return scenario
+
+
 def _title(s: MissionSeries, what: str) -> str:
-    scenario = s.custom_data.get('scenario')
-    return f'{what} ({scenario})' if scenario else what
+    name = _run_name(s)
+    return f'{what} ({name})' if name else what
 
 
 def _side_view(ax: Axes, s: MissionSeries, metrics: dict[str, Any], evts: Sequence[Event],
@@ -417,8 +426,9 @@ def _summary_lines(s: MissionSeries, metrics: dict[str, Any]) -> list[str]:
         v = metrics.get(key)
         return '—' if v is None else f'{v:{fmt}} {unit}'
 
-    lines = [f"scenario {metrics.get('scenario', s.custom_data.get('scenario', '?'))}, "
-             f"model {'vertical plane' if is_planar(s) else '3D'}",
+    name = _run_name(s) if 'mission' in s.custom_data else \
+        f"scenario {metrics.get('scenario', s.custom_data.get('scenario', '?'))}"
+    lines = [f"{name}, model {'vertical plane' if is_planar(s) else '3D'}",
              'outcome: ' + _outcome_text(s, metrics)]
     if s.target_ned is not None:
         lines.append('target (NED): (' + ', '.join(f'{c:.1f}' for c in s.target_ned) + ') m')

@@ -100,14 +100,14 @@ def recorder_available() -> bool:
 
 def recorder_custom_data(sc: Scenario, plan: MissionPlan | None = None) -> list[str]:
     """``key=value`` strings the bag carries for glider-analyze (metadata.yaml custom_data);
-    with a waypoint mission its legs (one pass, ``waypoints``)."""
+    with a waypoint mission its name (``mission``) and legs (one pass, ``waypoints``)."""
     g = sc.guidance
     energy = [f'{k}={v}' for k, v in energy_custom_data(sc.energy, sc.vehicle.g).items()]
     legs = []
-    if plan is not None:
+    if plan is not None:  # the figures' titles name the mission, the base scenario second
         start = sc.initial.position_ned[:2]
         one = itertools.islice(plan.route(sc.datum, start), len(plan.waypoints))
-        legs = [f'waypoints={legs_to_text(list(one))}']
+        legs = [f'mission={plan.name}', f'waypoints={legs_to_text(list(one))}']
     datum = [] if sc.datum is None else [  # the odom origin on WGS84 (glider-export)
         f'datum_latitude_deg={sc.datum.latitude_deg!r}',
         f'datum_longitude_deg={sc.datum.longitude_deg!r}', f'datum_height={sc.datum.height!r}']
