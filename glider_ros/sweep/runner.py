@@ -15,6 +15,7 @@ import hashlib
 import json
 import logging
 import math
+import multiprocessing
 import os
 import signal
 import threading
@@ -25,6 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from glider_ros.model.params import GliderConfigError
+from glider_ros.model.scenario import Scenario
 from glider_ros.sweep.results import (
     Journal,
     atomic_write,
@@ -98,30 +100,51 @@ def _prepare_dir(out: Path, sweep: Sweep, resume: bool) -> None:
     atomic_write(stamp, (json.dumps(doc, indent=2) + "\n").encode())
 
 
-def _warm_up(sweep: Sweep, values: tuple[tuple[float, ...], ...],
-             notice: Callable[[str], None] | None = None) -> None:
-    """Compile (or load from the numba cache) the fast loop in this process, with a few
-    periods of one run, so the local workers load the cache instead of compiling; before a
-    compile, ``notice`` is told so once (it takes minutes: the user must not think the
-    sweep hangs), with where numba caches it."""
+def _compile_fast_loop(sc: Scenario) -> None:
+    """Fly a few periods of ``sc`` on the fast loop: numba compiles it into its cache."""
     from glider_ros.model.fast import run_fast
-    from glider_ros.model.fast.cache import cache_directory, is_compiled
     from glider_ros.model.simulate import build_mission
 
-    if notice is not None and not is_compiled():
-        where = cache_directory()
-        notice("compiling the fast closed loop, a minute or more (once; cached in "
-               f"{where})" if where else "compiling the fast closed loop, a minute or more "
-               "(numba finds no writable cache directory: every sweep compiles it again; "
-               "set NUMBA_CACHE_DIR to one)")
-
-    sc = sweep.scenario_for(values)
     short = dataclasses.replace(sc, info=dataclasses.replace(
         sc.info, time_limit=20 * sc.timing.control_period))
     try:
         run_fast(build_mission(short))
     except Exception:
         logging.getLogger(__name__).debug("warm-up run failed", exc_info=True)
+
+
+def _warm_up(sweep: Sweep, values: tuple[tuple[float, ...], ...],
+             notice: Callable[[str], None] | None = None) -> None:
+    """Compile the fast loop into numba's cache once, before the local workers start (they
+    load it then instead of each compiling it); ``notice`` is told so first (it takes a
+    minute or more: the user must not think the sweep hangs), with where numba caches it.
+
+    The compile runs in a child process ignoring SIGINT, this one waiting for it: Ctrl-C
+    reaches this process at once and ends the child (numba's compile, in-process, let a
+    KeyboardInterrupt be swallowed by a finalizer and went on). Nothing to do when the cache
+    holds the loop already, or when numba has nowhere to keep it (each worker compiles)."""
+    from glider_ros.model.fast.cache import cache_directory, is_compiled
+
+    if is_compiled():
+        return
+    where = cache_directory()
+    if notice is not None:
+        notice("compiling the fast closed loop, a minute or more (once; cached in "
+               f"{where})" if where else "compiling the fast closed loop, a minute or more "
+               "(numba finds no writable cache directory: every sweep compiles it again; "
+               "set NUMBA_CACHE_DIR to one)")
+    if where is None:
+        return
+    child = multiprocessing.get_context("spawn").Process(
+        target=_compile_fast_loop, args=(sweep.scenario_for(values),), daemon=True)
+    with _workers_leave_ctrl_c():
+        child.start()
+    try:
+        child.join()
+    finally:
+        if child.is_alive():
+            child.terminate()
+            child.join()
 
 
 def _failed_rows(sweep: Sweep, chunk: list[tuple[int, Any]], err: str) -> list[dict[str, Any]]:
