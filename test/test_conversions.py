@@ -44,19 +44,27 @@ def test_stamp_round_trip() -> None:
     assert (STAMP.sec, STAMP.nanosec) == (1234, 567_890_123)
 
 
-def test_header_stamp_from_the_serialized_message() -> None:
-    """The stamp read from the CDR bytes is the deserialized one's, for any header length
-    after it and both byte orders; what cannot be a message with a header is refused."""
-    for t_ns in (0, 100_000_000, 2_458_123_456_789, 2**31 * 1_000_000_000 - 1):
-        odom = Odometry()
-        odom.header.stamp, odom.header.frame_id = c.ns_to_stamp(t_ns), 'odom' * (t_ns % 7)
+def test_header_stamp_and_odometry_from_the_serialized_message() -> None:
+    """The stamp and the 13 elements of X3 read from the CDR bytes are the deserialized
+    message's, whatever the frame names' lengths (the alignment after them); what cannot be
+    a (little-endian) message with a header is refused."""
+    rng = np.random.default_rng(3)
+    for n, t_ns in enumerate((0, 100_000_000, 2_458_123_456_789, 2**31 * 1_000_000_000 - 1)):
+        x3 = rng.normal(size=14)
+        x3[3:7] /= np.linalg.norm(x3[3:7])
+        odom = c.odometry_from_state(x3, c.ns_to_stamp(t_ns), 'o' * n, 'b' * (2 * n + 1))
+        odom.pose.covariance[:] = rng.normal(size=36)
+        odom.twist.covariance[:] = rng.normal(size=36)
         data = serialize_message(odom)
         assert c.header_stamp_ns(data) == t_ns
-        assert c.header_stamp_ns(data[:1] + b'\x00' + data[2:4] + data[4:8][::-1]
-                                 + data[8:12][::-1] + data[12:]) == t_ns  # big endian
-        assert c.stamp_to_ns(deserialize_message(data, Odometry).header.stamp) == t_ns
-    for bad in (b'', b'\x00\x01\x00\x00', b'\x01\x00' + bytes(10),
-                b'\x00\x01\x00\x00' + bytes(4) + (10**9).to_bytes(4, 'little')):
+        stamp, pose_twist = c.odometry_pose_twist_cdr(data)
+        assert stamp == t_ns
+        assert pose_twist == c.pose_twist_from_odometry(deserialize_message(data, Odometry))
+    big_endian = b'\x00\x00' + data[2:]
+    for bad in (b'', b'\x00\x01\x00\x00', big_endian, data[:40]):
+        with pytest.raises(c.ConversionError):
+            c.odometry_pose_twist_cdr(bad)
+    for bad in (b'', b'\x00\x01\x00\x00', big_endian):
         with pytest.raises(c.ConversionError):
             c.header_stamp_ns(bad)
 

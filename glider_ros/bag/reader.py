@@ -360,6 +360,10 @@ class CdrReader:
         self.pos += 8 * n
         return values
 
+    def skip_float64s(self, n: int) -> None:
+        """Pass over ``n`` consecutive ``float64`` (a covariance) without reading them."""
+        self.pos += (4 - self.pos) % 8 + 8 * n
+
     def float32s(self, n: int) -> tuple[float, ...]:
         """``n`` consecutive ``float32``."""
         self.pos += -self.pos % 4  # 4 | (pos − 4) ⇔ 4 | pos

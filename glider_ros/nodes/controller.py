@@ -43,6 +43,7 @@ from glider_ros.ros.conversions import (
     ConversionError,
     command_to_msg,
     ns_to_stamp,
+    odometry_pose_twist_cdr,
     pose_twist_from_odometry,
     setpoint_from_msg,
     stamp_to_ns,
@@ -72,14 +73,15 @@ class ControllerNode(GliderNode):
                                      nav_hold=self.sc.navigation.lost_after)
         inputs = ('odom', 'internal_state') + (('nav/odom',) if self.on_estimate else ())
         self.inputs = InputWatch(inputs, self.timeouts.stale_timeout)
-        self._odom: Odometry | None = None
+        self._odom: list[float] | None = None  # odom's 13 elements of X3 (taken raw)
         self._internal: InternalState | None = None
         self._nav: Odometry | None = None
         # latest complete sample: odom, internal_state and (on the estimate) nav/odom
-        self._sample: tuple[Odometry, InternalState, Odometry | None] | None = None
+        self._sample: tuple[list[float], InternalState, Odometry | None] | None = None
         self._cmd = ActuatorCommand()
         self.pub = self.create_publisher(ActuatorCommand, 'actuator_cmd', qos.COMMAND)
-        self.subscribe(Odometry, 'odom', self._on_odom, qos.STATE)
+        # raw: read from its CDR bytes, not deserialized (conversions.odometry_pose_twist_cdr)
+        self.subscribe(Odometry, 'odom', self._on_odom, qos.STATE, raw=True)
         self.subscribe(InternalState, 'internal_state', self._on_internal, qos.STATE)
         self.subscribe(GlideSetpoint, 'setpoint', self._on_setpoint, qos.SETPOINT)
         if self.on_estimate:
@@ -95,11 +97,11 @@ class ControllerNode(GliderNode):
             f'{"lockstep" if self.lockstep else "timer on sim time"}, period '
             f'{self.sc.timing.control_period:g} s')
 
-    def _on_odom(self, msg: Odometry) -> None:
+    def _on_odom(self, data: bytes) -> None:
+        t_ns, pose_twist = odometry_pose_twist_cdr(data)
         now = time.monotonic()
         self.inputs.seen('odom', now)
-        self._odom = msg
-        t_ns = stamp_to_ns(msg.header.stamp)
+        self._odom = pose_twist
         answer = self.pairing.odom(t_ns, now)
         self._keep(t_ns)
         self._answer(answer)

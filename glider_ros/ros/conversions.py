@@ -22,6 +22,7 @@ from glider_msgs.msg import CurrentEstimate as NavCurrent
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import BatteryState, FluidPressure, Imu, NavSatFix, NavSatStatus
 
+from glider_ros.bag.reader import CdrReader
 from glider_ros.model.ctd import CTDSample
 from glider_ros.model.description import MODEL_3D as X3
 from glider_ros.model.dynamics import momentum_from_rate, r_p_dot3d
@@ -73,21 +74,30 @@ def stamp_to_ns(stamp: Time) -> int:
     return stamp.sec * 1_000_000_000 + stamp.nanosec
 
 
-#: CDR encapsulation identifiers (the first two bytes of a serialized message) -> byte order
-_CDR_ORDER = {b'\x00\x00': '>', b'\x00\x01': '<'}
-
-
 def header_stamp_ns(data: bytes) -> int:
     """Stamp (integer ns) of a serialized message whose first field is a std_msgs/Header,
-    without deserializing it: after the 4-byte CDR encapsulation header come the stamp's
-    int32 sec and uint32 nanosec. ConversionError if ``data`` cannot be one."""
-    order = _CDR_ORDER.get(bytes(data[:2]))
-    if order is None or len(data) < 12:
-        raise ConversionError(f'not a CDR message with a header ({len(data)} bytes)')
-    sec, nanosec = struct.unpack_from(order + 'iI', data, 4)
-    if nanosec >= 1_000_000_000:
-        raise ConversionError(f'stamp nanosec {nanosec} out of range')
-    return sec * 1_000_000_000 + nanosec
+    without deserializing it. ConversionError if ``data`` cannot be one."""
+    try:
+        return CdrReader(data).stamp()
+    except (ValueError, struct.error) as exc:
+        raise ConversionError(f'not a CDR message with a header: {exc}') from None
+
+
+def odometry_pose_twist_cdr(data: bytes) -> tuple[int, list[float]]:
+    """Stamp (ns) and the first 13 elements of X3 (:func:`pose_twist_from_odometry`, not
+    checked finite) of a serialized nav_msgs/Odometry, read from its CDR bytes: a fifth of
+    the cost of deserializing it (its two 36-element covariances are passed over).
+    ConversionError if ``data`` cannot be one."""
+    try:
+        c = CdrReader(data)
+        stamp, _ = c.header()
+        c.string()  # child_frame_id
+        px, py, pz, qx, qy, qz, qw = c.float64s(7)
+        c.skip_float64s(36)
+        vx, vy, vz, wx, wy, wz = c.float64s(6)
+    except (ValueError, struct.error, UnicodeDecodeError) as exc:
+        raise ConversionError(f'not a serialized nav_msgs/Odometry: {exc}') from None
+    return stamp, _pose_twist((px, py, pz), (qx, qy, qz, qw), (wx, wy, wz), (vx, vy, vz))
 
 
 # ---------------------------------------------------------------- frames
@@ -161,10 +171,18 @@ def pose_twist_from_odometry(msg: Odometry) -> list[float]:
     ori = msg.pose.pose.orientation
     ang = msg.twist.twist.angular
     lin = msg.twist.twist.linear
-    out = [pos.y, pos.x, -pos.z, *quat_enu_flu_to_ned_frd(ori.x, ori.y, ori.z, ori.w),
-           ang.x, -ang.y, -ang.z, lin.x, -lin.y, -lin.z]
+    out = _pose_twist((pos.x, pos.y, pos.z), (ori.x, ori.y, ori.z, ori.w),
+                      (ang.x, ang.y, ang.z), (lin.x, lin.y, lin.z))
     _finite(out, 'odometry')
     return out
+
+
+def _pose_twist(p: Sequence[float], q: Sequence[float], w: Sequence[float],
+                v: Sequence[float]) -> list[float]:
+    """Odometry's position (ENU), orientation (ENU/FLU), angular and linear velocity (FLU)
+    -> the first 13 elements of X3 (NED/FRD)."""
+    return [p[1], p[0], -p[2], *quat_enu_flu_to_ned_frd(*q), w[0], -w[1], -w[2],
+            v[0], -v[1], -v[2]]
 
 
 def internal_state_from_state(x3: Sequence[float], veh: Vehicle, m_b_dot: float, stamp: Time,
@@ -187,13 +205,19 @@ def internal_state_from_state(x3: Sequence[float], veh: Vehicle, m_b_dot: float,
     return out
 
 
-def state_from_messages(odom: Odometry, internal: InternalState, veh: Vehicle) -> list[float]:
-    """nav_msgs/Odometry + glider_msgs/InternalState -> 3D state X3 (NED/FRD).
+def state_from_messages(odom: Odometry | list[float], internal: InternalState,
+                        veh: Vehicle) -> list[float]:
+    """nav_msgs/Odometry (or its 13 elements, :func:`odometry_pose_twist_cdr`) +
+    glider_msgs/InternalState -> 3D state X3 (NED/FRD).
 
     P_P = m-bar (v + Omega x r_P + r_P_dot) (thesis eq. 2.7).
     """
     _frame(internal.header.frame_id, BODY_FRD_FRAME, 'internal state')
-    x3 = pose_twist_from_odometry(odom)
+    if isinstance(odom, Odometry):
+        x3 = pose_twist_from_odometry(odom)
+    else:
+        x3 = list(odom)
+        _finite(x3, 'odometry')
     r, rd = internal.r_p, internal.r_p_dot
     r_p = (r.x, r.y, r.z)
     tail = [*r_p, *momentum_from_rate(x3[X3.velocity], x3[X3.rates], r_p, (rd.x, rd.y, rd.z),
