@@ -44,6 +44,7 @@ from glider_ros.bag import reader
 from glider_ros.model import metrics
 from glider_ros.model.current_metrics import current_metrics
 from glider_ros.model.energy import EnergyConfig, energy_metrics
+from glider_ros.model.geo import Datum, geodetic_to_ned
 from glider_ros.model.guidance import GlideMode, GuidanceEvent, MissionState
 from glider_ros.model.navigation import CurrentEstimate
 from glider_ros.model.navigation import navigation_metrics as model_navigation_metrics
@@ -123,8 +124,10 @@ class MissionSeries:
     #: its depth-averaged current estimates (nav/current), one row each: time (s from the
     #: first odometry sample), north, east (m/s), dive time (s), residual north, east (m)
     estimates: Array = field(default_factory=lambda: np.zeros((0, 6)))
-    #: times of the GPS fixes (gps/fix)
+    #: times of the GPS fixes (gps/fix) and where they put the glider (north, east m about
+    #: the bag's datum; NaN without one)
     t_fix: Array = field(default_factory=lambda: np.zeros(0))
+    fix_ne: Array = field(default_factory=lambda: np.zeros((0, 2)))
     #: the simulator's battery (topic battery), if any: state of charge (0-1) and the power
     #: drawn (W, −voltage × current) at t_battery
     t_battery: Array = field(default_factory=lambda: np.zeros(0))
@@ -236,6 +239,16 @@ def _read_status(data: bytes) -> tuple[int, int, str, tuple[float, ...],
     return stamp, state, frame, point, outcome, events
 
 
+def _read_fix(data: bytes) -> tuple[int, tuple[float, float]]:
+    """Stamp (ns), latitude and longitude (deg) of a sensor_msgs/NavSatFix."""
+    c = reader.CdrReader(data)
+    stamp, _ = c.header()
+    c.uint8()  # status.status (int8)
+    c.pos += -c.pos % 2 + 2  # status.service (uint16, aligned to 2)
+    lat, lon, _ = c.float64s(3)
+    return stamp, (lat, lon)
+
+
 def _read_water_current(data: bytes) -> tuple[int, tuple[float, float]]:
     """Stamp (ns) and water velocity (north, east) m/s of a Vector3Stamped in ENU."""
     c = reader.CdrReader(data)
@@ -324,7 +337,8 @@ def load_series(bag: str | os.PathLike[str]) -> MissionSeries:
     nav_odom, nav_current, fixes = (raw.get(n or '', reader.TopicData()) for n in nav_topics)
     nav_rows = [_read_nav_odometry(d) for d in nav_odom.data]
     est_rows = [_read_current_estimate(d) for d in nav_current.data]
-    fix_rows = [(reader.CdrReader(d).header()[0], None) for d in fixes.data]
+    fix_rows = [_read_fix(d) for d in fixes.data]
+    custom = reader.summary(bag).custom_data
     got = {kind: raw.get(name or '', reader.TopicData()) for kind, name in chosen.items()}
     odom, internal, setpoints, status = (got[k] for k in (ODOMETRY, INTERNAL_STATE, SETPOINT,
                                                           STATUS))
@@ -377,6 +391,12 @@ def load_series(bag: str | os.PathLike[str]) -> MissionSeries:
     for _, (n, t_est, *rest) in est_rows:
         if n and n not in made:
             made[int(n)] = (t_est - t0 * 1e-9, *rest)
+    t_fix, first = np.unique(rel(times(fix_rows, fixes)), return_index=True)  # republished
+    fix_ne = np.full((len(t_fix), 2), np.nan)
+    datum = _datum(custom)
+    if datum is not None:
+        for i, k in enumerate(first.tolist()):
+            fix_ne[i] = geodetic_to_ned(datum, *fix_rows[k][1])[:2]
     values = np.asarray([r[1] for r in int_rows], dtype=float).reshape(-1, 8)
     commands = np.asarray([r[2] for r in sp_rows], dtype=float).reshape(-1, 6)
     target = None
@@ -394,7 +414,6 @@ def load_series(bag: str | os.PathLike[str]) -> MissionSeries:
         if state == MissionState.COMPLETE and t_complete is None:
             t_complete = t
     outcome, reason, miss = st_rows[-1][4] if st_rows else (0, 0, math.nan)
-    custom = reader.summary(bag).custom_data
     outcome, reason = run_outcome(custom, _enum(Outcome, outcome), _enum(OutcomeReason, reason))
     return MissionSeries(
         t=rel(odom_t)[order], pos_ned=pose[:, [1, 0, 2]] * (1.0, 1.0, -1.0),
@@ -413,7 +432,7 @@ def load_series(bag: str | os.PathLike[str]) -> MissionSeries:
         t_nav=rel(times(nav_rows, nav_odom)),
         nav_pos_ned=nav[:, [1, 0, 2]] * (1.0, 1.0, -1.0), nav_sigma=np.sqrt(nav[:, 3]),
         estimates=np.asarray([made[k] for k in sorted(made)], dtype=float).reshape(-1, 6),
-        t_fix=np.unique(rel(times(fix_rows, fixes))),
+        t_fix=t_fix, fix_ne=fix_ne,
         t_battery=rel(times(bat_rows, battery)), battery_fraction=bat[:, 0],
         battery_power=bat[:, 1], t_ctd=rel(times(ctd_rows, ctd))[ctd_first],
         ctd=np.asarray([r[1] for r in ctd_rows], dtype=float).reshape(-1, 5)[ctd_first],
@@ -442,6 +461,16 @@ def run_outcome(custom: dict[str, str], outcome: Outcome, reason: OutcomeReason
         return final_outcome(False, outcome, reason, stop)
     except (KeyError, ValueError):
         return outcome, reason
+
+
+def _datum(custom: dict[str, str]) -> Datum | None:
+    """The odom origin on WGS84 the bag's custom_data carries (``datum_*``), if any."""
+    try:
+        return Datum(float(custom['datum_latitude_deg']),
+                     float(custom['datum_longitude_deg']),
+                     float(custom.get('datum_height', 0.0)))
+    except (KeyError, ValueError, GliderConfigError):
+        return None
 
 
 def is_planar(s: MissionSeries) -> bool:
@@ -581,8 +610,10 @@ def navigation_metrics(s: MissionSeries) -> dict[str, Any]:
     (:func:`glider_ros.model.navigation.navigation_metrics`: the source the bag's
     ``custom_data`` ``navigation`` names, DR error at each surfacing, the current
     estimates, the true current over each dive and the estimates' errors) and the
-    bag's ``gps_fixes``, ``nav_error_max_m`` / ``nav_error_end_m`` (horizontal estimate −
-    truth at the estimate's samples) and ``nav_sigma_max_m``."""
+    bag's ``gps_fixes``, ``nav_error_max_m`` (horizontal estimate − truth at the estimate's
+    samples and, before each fix that made a current estimate, of the dead reckoning it
+    corrected: :func:`dead_reckoning_errors`, also ``nav_error_before_fix_m``),
+    ``nav_error_end_m`` and ``nav_sigma_max_m``."""
     if not len(s.t_nav):
         return {}
     truth = (s.t_current, s.current_ne) if len(s.t_current) > 1 else (None, None)
@@ -592,8 +623,29 @@ def navigation_metrics(s: MissionSeries) -> dict[str, Any]:
     out['gps_fixes'] = len(s.t_fix)
     true_ne = np.column_stack([np.interp(s.t_nav, s.t, s.pos_ned[:, i]) for i in range(2)])
     err = np.hypot(*(s.nav_pos_ned[:, 0:2] - true_ne).T)
-    out.update(nav_error_max_m=float(err.max()), nav_error_end_m=float(err[-1]),
+    before = dead_reckoning_errors(s)
+    out.update(nav_error_max_m=float(np.nanmax(np.concatenate([err, before]))),
+               nav_error_end_m=float(err[-1]), nav_error_before_fix_m=before,
                nav_sigma_max_m=float(s.nav_sigma.max()))
+    return out
+
+
+def dead_reckoning_errors(s: MissionSeries) -> list[float]:
+    """Per current estimate, the dead-reckoning error (m, horizontal, estimate − truth) the
+    fix that made it corrected: the dead-reckoned position is the fix minus the estimate's
+    residual, the truth the odometry at the fix's time. The navigator publishes its
+    estimate after the fix of the same period, so this, the largest error of each dive, is
+    in no nav/odom sample; ``dr_error_at_surfacing_m`` (|fix − dead reckoning|) adds the
+    fix's own noise to it. NaN where the bag holds no such fix (or no datum)."""
+    out = []
+    for t, *_, r_n, r_e in s.estimates.tolist():
+        k = np.flatnonzero(np.abs(s.t_fix - t) < 1e-6)
+        if not k.size or not np.isfinite(s.fix_ne[k[0]]).all():
+            out.append(math.nan)
+            continue
+        fix_n, fix_e = s.fix_ne[k[0]]
+        true_n, true_e = (float(np.interp(t, s.t, s.pos_ned[:, i])) for i in range(2))
+        out.append(math.hypot(fix_n - r_n - true_n, fix_e - r_e - true_e))
     return out
 
 
