@@ -9,8 +9,10 @@ bag, 0.178 m and 947 s headless: the bag's events now come from the statuses' ev
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
+import numpy as np
 import pytest
 from model_fixtures import scenario_run
 
@@ -57,3 +59,28 @@ def test_bag_metrics_match_headless(tmp_path: Path, scenario: str) -> None:
     assert ours['energy'] == pytest.approx(ref['energy'], rel=1e-9, abs=1e-12)
     assert ours['dives'] >= 1
     assert ours['ballast_pumped_kg'] > 0.0 and ours['mass_travel_m'] > 0.0
+
+
+def test_samples_after_the_mission_end_are_not_the_mission(tmp_path: Path) -> None:
+    # the graph steps a few periods more before the simulator hears of the end (5 at load
+    # 4 here, 249 in a loaded CI run): they gave 0.5 s more sim time, 0.11 m more made good
+    # and more hotel energy than the same mission headless and in the runner's summary
+    sc = load_scenario('aligned_3d')
+    res = scenario_run('aligned_3d')
+    s = load_series(write_headless_bag(tmp_path / 'bag', sc, res))
+    assert s.t_complete == s.t[-1]
+    more = np.arange(1, 6) * sc.timing.control_period
+
+    def longer(t: np.ndarray, *values: np.ndarray) -> list[np.ndarray]:
+        return [np.concatenate([t, t[-1] + more])] + [
+            np.concatenate([v, np.repeat(v[-1:], len(more), axis=0)]) for v in values]
+
+    t, pos, euler = longer(s.t, s.pos_ned, s.euler)
+    pos[-len(more):, 0] += np.cumsum(np.full(len(more), 0.02))  # on along the climb
+    t_int, r_p, m_b, m_b_dot = longer(s.t_internal, s.r_p, s.m_b, s.m_b_dot)
+    t_state, state, target = longer(s.t_state, s.state, s.status_target)
+    held = dataclasses.replace(s, t=t, pos_ned=pos, euler=euler, t_internal=t_int, r_p=r_p,
+                               m_b=m_b, m_b_dot=m_b_dot, t_state=t_state, state=state,
+                               status_target=target)
+    assert mission_metrics(held) == mission_metrics(s)
+    assert mission_metrics(held)['sim_time_s'] == res.metrics['sim_time_s']

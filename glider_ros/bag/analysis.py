@@ -13,7 +13,9 @@ endurance: :mod:`glider_ros.model.energy`) with the figures the bag's ``custom_d
 carries (:func:`energy_custom_data`; a bag without them: the defaults, said in
 ``energy.energy_figures``); with the navigator's topics (``nav/odom``, ``nav/current``,
 ``gps/fix``) the navigation metrics of the headless loop and the estimate's error
-(:func:`navigation_metrics`). The target is the last one the guidance
+(:func:`navigation_metrics`). The metrics are the mission's: the samples up to its first
+COMPLETE status (:meth:`MissionSeries.until`), as headless, though the graph steps a few
+periods more before the simulator hears of the end. The target is the last one the guidance
 status reported. A bag that ends before the guidance reported COMPLETE has the outcome the
 mission runner wrote into its ``custom_data`` when it stopped the run (``stopped_by``,
 ``stop_reason``: :func:`stop_custom_data`; Ctrl-C: ``aborted``, ``cancelled``), as its
@@ -73,7 +75,6 @@ GOAL_STATUS_NAMES = {0: 'unknown', 1: 'accepted', 2: 'executing', 3: 'canceling'
                      4: 'succeeded', 5: 'canceled', 6: 'aborted'}
 CTD = 'glider_msgs/msg/Ctd'
 MODE_NAMES = {int(m): m.name for m in GlideMode}
-STATE_COMPLETE = int(MissionState.COMPLETE)
 STATE_NAMES = {int(s): s.name for s in MissionState}
 _DIVE_MODES = (GlideMode.DOWN, GlideMode.TURN)  # the line-of-sight turn glides down
 # ENU->NED: swap x, y; negate z
@@ -148,6 +149,28 @@ class MissionSeries:
     #: the action's goal status (<action>/_action/status): per goal id (hex) the status
     #: names in the order they came, from the status arrays recorded
     goal_status: dict[str, list[str]] = field(default_factory=dict)
+
+    def until(self, t_end: float) -> MissionSeries:
+        """The samples of this series up to ``t_end`` (s, included)."""
+        cut: dict[str, Any] = {}
+        for base, names in _SAMPLED_ON.items():
+            keep = getattr(self, base) <= t_end + 1e-9
+            for name in (base, *names):
+                cut[name] = getattr(self, name)[keep]
+        cut['estimates'] = self.estimates[self.estimates[:, 0] <= t_end + 1e-9]
+        if self.status_events is not None:
+            cut['status_events'] = [e for e in self.status_events if e[0] <= t_end + 1e-9]
+        return dataclasses.replace(self, **cut)
+
+
+#: each time base of a :class:`MissionSeries` and the series sampled at it
+_SAMPLED_ON = {
+    't': ('pos_ned', 'euler'), 't_internal': ('r_p', 'm_b', 'm_b_dot'),
+    't_mode': ('mode', 'xi_d', 'r_pd', 'm_bd', 'psi_d'), 't_state': ('state', 'status_target'),
+    't_current': ('current_ne',), 't_nav': ('nav_pos_ned', 'nav_sigma'), 't_fix': (),
+    't_battery': ('battery_fraction', 'battery_power'), 't_ctd': ('ctd',),
+    't_feedback': ('feedback', 'feedback_goal'),
+}
 
 
 def target_to_ned(point: Sequence[float], frame_id: str) -> Array:
@@ -538,6 +561,10 @@ def mission_metrics(s: MissionSeries, surface_depth: float | None = None,
     (d_min, d_max in m) default to the bag's ``custom_data`` (surface depth 0)."""
     if surface_depth is None:
         surface_depth = float(s.custom_data.get('surface_depth', 0.0))
+    if s.t_complete is not None:
+        # the mission ends at its first COMPLETE status, as headless: the graph steps a few
+        # periods more before the simulator hears of it (a loaded machine: 249 in CI)
+        s = s.until(s.t_complete)
     m = metrics.mission_metrics(series_track(s), bounds or depth_bounds(s), surface_depth)
     m['dives'] = count_dives(s.t_mode, s.mode)
     m['ballast_pumped_kg'] = (float(np.trapezoid(np.abs(s.m_b_dot), s.t_internal))
@@ -557,14 +584,10 @@ def mission_metrics(s: MissionSeries, surface_depth: float | None = None,
     energy = bag_energy(s, surface_depth, bounds or depth_bounds(s), via)
     if energy is not None:
         m['energy'] = energy
-    # the mission ends at its first COMPLETE status, as headless: the graph may step a few
-    # periods more before the simulator hears of it (a loaded machine: 249 in CI)
-    done = s.t_state[s.state == STATE_COMPLETE]
-    flown = s.t_current <= (done[0] + 1e-9 if len(done) else math.inf)
-    if np.count_nonzero(flown) > 1:  # moving water: drift, cross-track error
-        t, pos, t_cur = s.t, s.pos_ned, s.t_current[flown]
+    if len(s.t_current) > 1:  # moving water: drift, cross-track error
+        t, pos, t_cur = s.t, s.pos_ned, s.t_current
         at = np.column_stack([np.interp(t_cur, t, pos[:, i]) for i in range(3)])
-        m.update(current_metrics(t_cur, at, s.current_ne[flown], cross_track_target(s),
+        m.update(current_metrics(t_cur, at, s.current_ne, cross_track_target(s),
                                  m.get('closest_approach_time_s')))
     m.update(navigation_metrics(s))
     return m
