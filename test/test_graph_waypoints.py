@@ -268,7 +268,10 @@ def test_follow_waypoints_action(graph: Graph, tester: ActionTester, ros_env: di
     try:
         assert waiting.stdout.readline() == 'accepted: one, 1 waypoints\n'
         n = len(tester.status)
+        # its goal re-plans the mission of glider-target above (a TRANSIT status still
+        # arriving may be that one's)
         tester.spin_until(lambda: any(s.mission_state == GuidanceStatus.STATE_TRANSIT
+                                      and s.message.startswith('re-planned')
                                       for s in tester.status[n:]), 30.0, 'its mission')
         waiting.send_signal(signal.SIGINT)
         _, err = waiting.communicate(timeout=60)
@@ -279,6 +282,24 @@ def test_follow_waypoints_action(graph: Graph, tester: ActionTester, ros_env: di
     tester.spin_until(lambda: tester.status[-1].mission_state == GuidanceStatus.STATE_COMPLETE
                       and tester.status[-1].outcome_reason == GuidanceStatus.REASON_CANCELLED,
                       60.0, 'the cancelled mission')
+
+    # Ctrl-C the moment the goal is accepted (a CI run's came before the cancel was set up:
+    # exit 130, unsaid, the mission flying on); the glider dives again from the surface
+    n = len(tester.status)
+    waiting = subprocess.Popen([*TARGET, '--waypoints', str(ok), '--wait'], env=ros_env,
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert waiting.stdout.readline() == 'accepted: one, 1 waypoints\n'
+        waiting.send_signal(signal.SIGINT)
+        _, err = waiting.communicate(timeout=60)
+    finally:
+        if waiting.poll() is None:
+            waiting.kill()
+    assert waiting.returncode == 130 and 'the mission is cancelled' in err, err
+    tester.spin_until(lambda: len(tester.status) > n
+                      and tester.status[-1].mission_state == GuidanceStatus.STATE_COMPLETE
+                      and tester.status[-1].outcome_reason == GuidanceStatus.REASON_CANCELLED,
+                      60.0, 'the mission cancelled at once')
 
 
 def test_target_waypoints_bad_file_one_line(tmp_path: Path) -> None:

@@ -151,12 +151,14 @@ class MissionSeries:
     goal_status: dict[str, list[str]] = field(default_factory=dict)
 
     def until(self, t_end: float) -> MissionSeries:
-        """The samples of this series up to ``t_end`` (s, included)."""
+        """The samples of this series up to ``t_end`` (s, included); a series left empty
+        (not recorded) stays so."""
         cut: dict[str, Any] = {}
         for base, names in _SAMPLED_ON.items():
             keep = getattr(self, base) <= t_end + 1e-9
             for name in (base, *names):
-                cut[name] = getattr(self, name)[keep]
+                values = getattr(self, name)
+                cut[name] = values[keep] if len(values) == len(keep) else values
         cut['estimates'] = self.estimates[self.estimates[:, 0] <= t_end + 1e-9]
         if self.status_events is not None:
             cut['status_events'] = [e for e in self.status_events if e[0] <= t_end + 1e-9]

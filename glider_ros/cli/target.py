@@ -197,8 +197,10 @@ def _send_mission(node: object, executor: SingleThreadedExecutor, plan: object,
 
     lines = FeedbackLines(every)
 
+    shown: list[bool] = []  # once the answer is printed (feedback may come before it)
+
     def on_feedback(msg: FollowWaypoints.Impl.FeedbackMessage) -> None:
-        if wait:
+        if wait and shown:
             lines.show(msg.feedback)
 
     future = client.send_goal_async(goal, feedback_callback=on_feedback)
@@ -218,11 +220,14 @@ def _send_mission(node: object, executor: SingleThreadedExecutor, plan: object,
             'goal refused')), 'goal rejected')
         print(f"refused: {why.removeprefix('goal refused: ')}")
         return 1
-    print(f'accepted: {plan.name}, {len(goal.waypoints)} waypoints')
+    accepted = f'accepted: {plan.name}, {len(goal.waypoints)} waypoints'
     if not wait:
+        print(accepted)
         return 0
-    result = handle.get_result_async()
-    try:
+    try:  # from the line on: a Ctrl-C right after it cancelled nothing (a CI run)
+        print(accepted, flush=True)
+        shown.append(True)
+        result = handle.get_result_async()
         while not result.done():
             executor.spin_once(timeout_sec=0.1)
     except KeyboardInterrupt:  # as ros2 action send_goal: Ctrl-C cancels the goal it waits on
