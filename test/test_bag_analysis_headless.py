@@ -84,3 +84,13 @@ def test_samples_after_the_mission_end_are_not_the_mission(tmp_path: Path) -> No
                                status_target=target)
     assert mission_metrics(held) == mission_metrics(s)
     assert mission_metrics(held)['sim_time_s'] == res.metrics['sim_time_s']
+
+
+def test_every_series_is_cut_with_its_time_base() -> None:
+    # a series added to MissionSeries without its time base in _SAMPLED_ON would keep the
+    # samples after the mission's end (or fail the cut on its length)
+    from glider_ros.bag.analysis import _SAMPLED_ON, MissionSeries
+    cut = {name for base, names in _SAMPLED_ON.items() for name in (base, *names)}
+    arrays = {f.name for f in dataclasses.fields(MissionSeries)
+              if f.type in ('Array', 'NDArray[np.int64]')}
+    assert arrays - cut == {'estimates'}  # cut on its own time column

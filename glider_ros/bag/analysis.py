@@ -169,7 +169,7 @@ class MissionSeries:
 _SAMPLED_ON = {
     't': ('pos_ned', 'euler'), 't_internal': ('r_p', 'm_b', 'm_b_dot'),
     't_mode': ('mode', 'xi_d', 'r_pd', 'm_bd', 'psi_d'), 't_state': ('state', 'status_target'),
-    't_current': ('current_ne',), 't_nav': ('nav_pos_ned', 'nav_sigma'), 't_fix': (),
+    't_current': ('current_ne',), 't_nav': ('nav_pos_ned', 'nav_sigma'), 't_fix': ('fix_ne',),
     't_battery': ('battery_fraction', 'battery_power'), 't_ctd': ('ctd',),
     't_feedback': ('feedback', 'feedback_goal'),
 }
