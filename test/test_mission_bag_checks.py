@@ -4,8 +4,10 @@ outcome it adds when the runner stopped the run."""
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
+import pytest
 from nav_msgs.msg import Odometry
 from rclpy.qos import QoSProfile
 from rclpy.serialization import serialize_message
@@ -44,3 +46,17 @@ def test_a_bag_without_metadata_says_nothing(tmp_path: Path) -> None:
     assert bag_losses(None) is None and bag_short_of(None, '/glider', 10) is None
     info = bag_info(_bag(tmp_path / 'bag', 1))  # a recorder that did not count losses
     assert info is not None and bag_losses(info) is None
+
+
+def test_an_analysis_stopped_by_a_signal_says_so(tmp_path: Path,
+                                                 monkeypatch: pytest.MonkeyPatch) -> None:
+    # a SIGTERM to the runner's process group (timeout, a logout) stops glider-analyze too:
+    # the runner said "glider-analyze failed on BAG:" and nothing more
+    import glider_ros.cli.mission as mission
+    monkeypatch.setattr(mission, 'executable', lambda name: [
+        sys.executable, '-c', 'import os, signal; os.kill(os.getpid(), signal.SIGTERM)'])
+    bag = _bag(tmp_path / 'bag', 2)
+    with pytest.raises(RuntimeError) as err:
+        mission.analyze(bag, tmp_path / 'analysis', {})
+    assert str(err.value) == (f'glider-analyze was stopped (SIGTERM): the figures are not '
+                              f'drawn; run glider-analyze {bag} --out {tmp_path / "analysis"}')

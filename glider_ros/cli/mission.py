@@ -32,6 +32,7 @@ import json
 import os
 import re
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -43,6 +44,7 @@ import rclpy
 import yaml
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.validate_namespace import validate_namespace
 
 from glider_ros.atomic import atomic_open
@@ -77,6 +79,9 @@ from glider_ros.ros.graph import (
 )
 from glider_ros.ros.mission_watch import MissionWatch
 from glider_ros.ros.waypoints_action import goal_from_plan, outcome_text
+
+#: what rclpy raises when a call meets an invalid context (rclpy does not export it)
+RCLError = rclpy_implementation.RCLError
 
 DEFAULT_SCENARIO = 'aligned_3d'
 NODES = ('simulator', 'controller', 'guidance')
@@ -174,6 +179,10 @@ def analyze(bag: Path, out: Path, env: dict[str, str]) -> list[Path]:
     """Run ``glider-analyze`` on the recorded bag; return the files it wrote."""
     done = subprocess.run([*executable('analyze'), str(bag), '--out', str(out)], env=env,
                           capture_output=True, text=True)
+    if done.returncode < 0:  # a signal to the whole process group (timeout, a logout)
+        raise RuntimeError(f'glider-analyze was stopped ({signal.Signals(-done.returncode).name}'
+                           f'): the figures are not drawn; run glider-analyze {bag} --out '
+                           f'{out}')
     if done.returncode != 0:
         raise RuntimeError(f'glider-analyze failed on {bag}:\n{done.stderr.strip()}')
     return [Path(line) for line in done.stdout.split('\n') if line.strip()]
@@ -393,7 +402,11 @@ def run(sc: Scenario, *, lockstep: bool, rtf: float, namespace: str, record: boo
         raise RuntimeError(str(exc)) from None
     except TimeoutError as exc:
         raise RuntimeError(str(exc)) from None
-    except (KeyboardInterrupt, ExternalShutdownException):
+    except (KeyboardInterrupt, ExternalShutdownException, RCLError) as exc:
+        # RCLError: a call that met the context a SIGINT/SIGTERM had just shut down ("rcl
+        # node's context is invalid": the run lost its summary); any other is a defect
+        if isinstance(exc, RCLError) and rclpy.ok():
+            raise
         stopped_by, reason = 'interrupted', 'interrupted'
         if t_wall0 is not None:  # interrupted in flight: the wall time flown
             wall = time.monotonic() - t_wall0
