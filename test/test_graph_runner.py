@@ -9,6 +9,7 @@ interface; --no-record leaves no temp dir.
 from __future__ import annotations
 
 import json
+import math
 import os
 import signal
 import subprocess
@@ -204,6 +205,28 @@ def test_watch_refuses_unknown_enum_values(ros_env: dict[str, str]) -> None:
             watch._on_status(GuidanceStatus(mission_state=state, mode=mode))
         assert sum(watch.refused.values()) == 2
         assert watch.mission_state.name == 'COMPLETE' and watch.status.mission_state == 3
+        watch.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)
+
+
+def test_progress_line_of_a_schedule_shows_no_distance(ros_env: dict[str, str]) -> None:
+    """A glide schedule (switch_2d) has no target: the live line said 'distance nan m'."""
+    context = Context()
+    rclpy.init(context=context, domain_id=int(ros_env['ROS_DOMAIN_ID']))
+    try:
+        from glider_ros.model.scenario import load_scenario
+        from glider_ros.ros.mission_watch import MissionWatch
+
+        watch = MissionWatch(load_scenario('switch_2d'), '/glider', context=context)
+        watch.create_publisher(GuidanceStatus, 'guidance_status', qos.STATUS)
+        watch._on_status(GuidanceStatus(mission_state=GuidanceStatus.STATE_TRANSIT,
+                                        distance_to_target=math.nan))
+        line = watch.progress_line(10.0)
+        assert 'distance' not in line, line
+        watch._on_status(GuidanceStatus(mission_state=GuidanceStatus.STATE_TRANSIT,
+                                        distance_to_target=250.0))
+        assert 'distance   250.0 m' in watch.progress_line(10.0)
         watch.destroy_node()
     finally:
         rclpy.try_shutdown(context=context)

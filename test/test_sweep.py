@@ -177,6 +177,12 @@ def test_unreachable_scheduler_is_one_line_without_hanging(tmp_path: Path) -> No
     assert out.returncode == 2, out.stderr
     assert out.stderr.count("\n") == 1 and "cannot reach the Dask scheduler" in out.stderr
     assert time.monotonic() - t0 < 45
+    # an address without a port: one line (a traceback of distributed's Client followed it)
+    out = subprocess.run([str(BIN / "glider-sweep"), str(sweep_file(tmp_path)),
+                          "--out", str(tmp_path / "o"), "--scheduler", "nonsense"],
+                         capture_output=True, text=True, timeout=60)
+    assert out.returncode == 2 and out.stderr.count("\n") == 1, out.stderr
+    assert "'nonsense' is not a scheduler address (missing port number" in out.stderr
 
 
 def test_local_cluster_failed_rows_resume_and_identical_table(tmp_path: Path) -> None:

@@ -286,7 +286,9 @@ class MissionWatch(Node):
         fb = self.feedback
         leg = '' if fb is None else (f'leg {fb.leg + 1} {fb.waypoint_name or fb.waypoint_index} '
                                      f'ETA {fb.eta:6.0f} s  ')
-        return (f't {t:7.1f} s  depth {z:6.1f} m  {leg}distance {dist:7.1f} m  '
+        # a glide schedule has no target: no distance to show
+        distance = f'distance {dist:7.1f} m  ' if math.isfinite(dist) else ''
+        return (f't {t:7.1f} s  depth {z:6.1f} m  {leg}{distance}'
                 f'{self._mode.name:<9} {self._state.name:<10} {rtf:5.0f}x')
 
     def expected_samples(self) -> int:

@@ -176,8 +176,15 @@ def _workers_leave_ctrl_c() -> Iterator[None]:
 def _connect(scheduler: str | None, workers: int, timeout: float) -> tuple[Any, Any]:
     """(client, cluster or None)."""
     from distributed import Client, LocalCluster
+    from distributed.comm import get_address_host_port
 
     if scheduler:
+        try:  # before a Client: a half-built one prints a traceback at exit
+            get_address_host_port(scheduler)
+        except ValueError as exc:
+            raise SchedulerUnreachableError(
+                f"--scheduler {scheduler!r} is not a scheduler address ({exc}): give "
+                "tcp://HOST:PORT") from None
         try:
             return Client(scheduler, timeout=timeout, set_as_default=False), None
         except (OSError, TimeoutError, ValueError) as exc:
