@@ -78,6 +78,18 @@ def test_unknown_scenario_lists_the_known_ones() -> None:
         scenario_path("no_such_scenario")
 
 
+def test_a_scenario_file_that_is_not_there_is_said_so(tmp_path: Path) -> None:
+    # it said "no scenario '...': not a file and not one of [18 names]"
+    with pytest.raises(GliderConfigError, match=r"'[^']*none\.yaml': no such file$"):
+        scenario_path(tmp_path / "none.yaml")
+    (tmp_path / "dir.yaml").mkdir()
+    with pytest.raises(GliderConfigError, match="a directory, not a file"):
+        scenario_path(tmp_path / "dir.yaml")
+    with pytest.raises(GliderConfigError, match="no such file"):
+        scenario_path(tmp_path / "aligned_3d")
+    assert scenario_path("aligned_3d").name == "aligned_3d.yaml"
+
+
 def test_a_copied_scenario_finds_its_vehicle_file(tmp_path: Path) -> None:
     """The README's "copy one to make your own": a copy of aligned_3d.yaml in any folder
     finds slocum_3d.yaml in the installed config/ and flies the same mission; a vehicle file

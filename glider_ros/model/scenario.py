@@ -242,8 +242,11 @@ def list_scenarios() -> list[str]:
 def scenario_path(name_or_path: str | Path) -> Path:
     """A scenario file from a path or a name in ``config/scenarios/``."""
     p = Path(name_or_path)
-    if p.suffix in (".yaml", ".yml") and p.exists():
+    if p.suffix in (".yaml", ".yml") and p.is_file():
         return p
+    if p.suffix in (".yaml", ".yml") or len(p.parts) > 1:  # meant as a file
+        why = "a directory, not a file" if p.is_dir() else "no such file"
+        raise GliderConfigError(f"scenario file {str(p)!r}: {why}")
     q = config_dir() / "scenarios" / f"{name_or_path}.yaml"
     if q.exists():
         return q
