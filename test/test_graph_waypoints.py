@@ -263,43 +263,37 @@ def test_follow_waypoints_action(graph: Graph, tester: ActionTester, ros_env: di
 
     # Ctrl-C of glider-target --waypoints --wait cancels the goal it waits on (as ros2 action
     # send_goal does; the goal flew on, unsaid, before)
-    waiting = subprocess.Popen([*TARGET, '--waypoints', str(ok), '--wait'], env=ros_env,
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
-        assert waiting.stdout.readline() == 'accepted: one, 1 waypoints\n'
+    def interrupted(before: Callable[[], None]) -> None:
+        """Ctrl-C of a --wait of mission ``ok`` once ``before`` returned, then its end."""
         n = len(tester.status)
+        waiting = subprocess.Popen([*TARGET, '--waypoints', str(ok), '--wait'], env=ros_env,
+                                   stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        try:
+            assert waiting.stdout.readline() == 'accepted: one, 1 waypoints\n'
+            before()
+            waiting.send_signal(signal.SIGINT)
+            _, err = waiting.communicate(timeout=60)
+        finally:
+            if waiting.poll() is None:
+                waiting.kill()
+        assert waiting.returncode == 130 and 'the mission is cancelled' in err, err
+        tester.spin_until(lambda: len(tester.status) > n
+                          and tester.status[-1].mission_state == GuidanceStatus.STATE_COMPLETE
+                          and tester.status[-1].outcome_reason
+                          == GuidanceStatus.REASON_CANCELLED, 60.0, 'the cancelled mission')
+
+    def replanned() -> None:
         # its goal re-plans the mission of glider-target above (a TRANSIT status still
         # arriving may be that one's)
+        n = len(tester.status)
         tester.spin_until(lambda: any(s.mission_state == GuidanceStatus.STATE_TRANSIT
                                       and s.message.startswith('re-planned')
                                       for s in tester.status[n:]), 30.0, 'its mission')
-        waiting.send_signal(signal.SIGINT)
-        _, err = waiting.communicate(timeout=60)
-    finally:
-        if waiting.poll() is None:
-            waiting.kill()
-    assert waiting.returncode == 130 and 'the mission is cancelled' in err, err
-    tester.spin_until(lambda: tester.status[-1].mission_state == GuidanceStatus.STATE_COMPLETE
-                      and tester.status[-1].outcome_reason == GuidanceStatus.REASON_CANCELLED,
-                      60.0, 'the cancelled mission')
 
-    # Ctrl-C the moment the goal is accepted (a CI run's came before the cancel was set up:
-    # exit 130, unsaid, the mission flying on); the glider dives again from the surface
-    n = len(tester.status)
-    waiting = subprocess.Popen([*TARGET, '--waypoints', str(ok), '--wait'], env=ros_env,
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
-        assert waiting.stdout.readline() == 'accepted: one, 1 waypoints\n'
-        waiting.send_signal(signal.SIGINT)
-        _, err = waiting.communicate(timeout=60)
-    finally:
-        if waiting.poll() is None:
-            waiting.kill()
-    assert waiting.returncode == 130 and 'the mission is cancelled' in err, err
-    tester.spin_until(lambda: len(tester.status) > n
-                      and tester.status[-1].mission_state == GuidanceStatus.STATE_COMPLETE
-                      and tester.status[-1].outcome_reason == GuidanceStatus.REASON_CANCELLED,
-                      60.0, 'the mission cancelled at once')
+    interrupted(replanned)
+    # at once: a CI run's Ctrl-C came before the cancel was set up (exit 130, unsaid, the
+    # mission flying on); the glider dives again from the surface
+    interrupted(lambda: None)
 
 
 def test_target_waypoints_bad_file_one_line(tmp_path: Path) -> None:
