@@ -20,6 +20,7 @@ import os
 import signal
 import threading
 import time
+import warnings
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -128,17 +129,20 @@ def _warm_up(sweep: Sweep, values: tuple[tuple[float, ...], ...],
     if is_compiled():
         return
     where = cache_directory()
-    if notice is not None:
-        notice("compiling the fast closed loop, a minute or more (once; cached in "
-               f"{where})" if where else "compiling the fast closed loop, a minute or more "
-               "(numba finds no writable cache directory: every sweep compiles it again; "
-               "set NUMBA_CACHE_DIR to one)")
     if where is None:
+        if notice is not None:
+            notice("compiling the fast closed loop, a minute or more (numba finds no "
+                   "writable cache directory: every sweep compiles it again; set "
+                   "NUMBA_CACHE_DIR to one)")
         return
     child = multiprocessing.get_context("spawn").Process(
         target=_compile_fast_loop, args=(sweep.scenario_for(values),), daemon=True)
     with _workers_leave_ctrl_c():
         child.start()
+    # said once Ctrl-C is this process's again (said before the start, a Ctrl-C at once was
+    # lost while SIGINT was ignored for the child's start: the sweep ran on, exit 0)
+    if notice is not None:
+        notice(f"compiling the fast closed loop, a minute or more (once; cached in {where})")
     try:
         child.join()
     finally:
@@ -192,9 +196,15 @@ def _connect(scheduler: str | None, workers: int, timeout: float) -> tuple[Any, 
             raise SchedulerUnreachableError(
                 f"cannot reach the Dask scheduler at {scheduler} within {timeout:g} s "
                 f"({msg})") from None
-    with _workers_leave_ctrl_c():
+    # the workers' logs stay quiet: a run that raises comes back as its failed row, a lost
+    # worker as KilledWorker; what they logged at ERROR was their heartbeat to a scheduler
+    # already closed by a Ctrl-C (a traceback on the sweep's stderr, a CI run)
+    with _workers_leave_ctrl_c(), warnings.catch_warnings():
+        # its HTTP server (health, metrics) takes another port when 8787 is taken (two
+        # sweeps at once): distributed warns on stderr, which is the sweep's one line
+        warnings.filterwarnings("ignore", message="Port .* is already in use")
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                               dashboard_address=None, silence_logs=logging.ERROR)
+                               dashboard_address=None, silence_logs=logging.CRITICAL)
     try:
         return Client(cluster, set_as_default=False), cluster
     except BaseException:
