@@ -153,10 +153,18 @@ def test_low_battery_through_the_graph(ros_env: dict[str, str], tmp_path: Path) 
     # the same states; the analysis gives the energy by consumer and draws energy.png
     run = Path(doc['run_dir'])
     s = load_series(run / 'bag')
-    assert len(s.t_battery) >= doc['samples'] - 1
     assert np.all(np.diff(s.battery_fraction) <= 1e-7)  # a battery only drains
     meter, tr = battery_meter(sc), track_from_result(res)
     low = next(e.t for e in res.events if e.kind == 'battery_low')
+    # a sample every battery_period (1 s), the first one below the limit (guidance acts on
+    # it at once) and the mission's last (what the analysis reads as its end)
+    t_bat = np.round(s.t_battery, 6)
+    whole = np.arange(0.0, s.t[-1] - 1.0, 1.0)
+    assert np.isin(whole, t_bat).all(), 'a battery sample every second'
+    assert np.isclose(t_bat, low, atol=1e-6).any(), 'the first sample below the limit'
+    assert t_bat.max() == pytest.approx(s.t[-1], abs=1e-6), "the mission's last sample"
+    off = t_bat[np.abs(t_bat - np.round(t_bat)) > 1e-6]  # not on a whole second
+    assert all(min(abs(t - low), abs(t - s.t[-1])) < 1e-6 for t in off), off
     fractions = [1.0]
     for k in range(len(res.t) - 1):
         meter.step(0.1, tr.pos_ned[k, 2], tr.m_b[k + 1] - tr.m_b[k],

@@ -15,10 +15,13 @@ Modes (parameter ``lockstep``):
   (``real_time_factor`` > 0 caps the pace, 0 = no cap).
 
 With a ``ctd:`` section it publishes ``ctd`` (glider_msgs/Ctd) every ``ctd.period``: the
-samples of :class:`glider_ros.model.ctd.CTD`, the headless loop's. With every state it
-publishes ``battery`` (sensor_msgs/BatteryState): the account of
+samples of :class:`glider_ros.model.ctd.CTD`, the headless loop's. Every ``battery_period``
+of sim time it publishes ``battery`` (sensor_msgs/BatteryState): the account of
 :class:`glider_ros.model.energy.EnergyMeter` over the periods integrated (pump, shifter,
-hotel, calls; the ``energy:`` section), the one the headless loop keeps.
+hotel, calls; the ``energy:`` section), the one the headless loop keeps; also with every
+state republished while no mission flies (a mission's last sample), the first sample below
+the mission's battery limit (guidance acts on it at once, as headless) and the empty
+battery's.
 
 Pacing, the actuator lock and stall handling are the timing core's
 (:class:`glider_ros.ros.timing.StepGate`; timeouts in docs/CONTRACT.md): with no command for
@@ -113,6 +116,8 @@ PARAMS = (
               0.0, 1e3),
     NodeParam('max_rate', MAX_RATE, 'body rate above which the state counts as diverged [rad/s]',
               0.0, 1e3),
+    NodeParam('battery_period', 1.0, 'sim time between battery samples [s] (rounded to '
+              'control periods; 0 = every period)', 0.0, 3600.0),
     NodeParam('odom_frame', 'odom', 'world frame id of odom (ENU)'),
     NodeParam('base_frame', 'base_link', 'body frame id of odom (FLU)'),
 )
@@ -170,6 +175,9 @@ class SimulatorNode(GliderNode):
         self._current_msg = Vector3Stamped()
         self.pub_battery = self.create_publisher(BatteryState, 'battery', qos.STATE)
         self._battery_msg = BatteryState()
+        self._battery_every = max(1, round(p['battery_period'] / self.period))
+        self._battery_low = False  # a sample below the mission's limit was published
+        self._battery_k = -1  # the latest sample whose battery was published
         # the synthetic CTD (a ctd: section only), a sample every ctd.period
         self.pub_ctd = None if loop.ctd is None else self.create_publisher(Ctd, 'ctd',
                                                                            qos.STATE)
@@ -317,10 +325,9 @@ class SimulatorNode(GliderNode):
             self.pub_clock.publish(self._clock)
         self.tf.publish(self._odom)
         self.markers.on_state(self._odom)
-        assert self.loop.meter is not None
-        self.pub_battery.publish(battery_to_msg(self.loop.meter, stamp, self.base_frame,
-                                                self._battery_msg))
         k, ctd = self.gate.k, self.loop.ctd
+        if self._battery_due(k):
+            self._publish_battery()
         if self.pub_ctd is not None and ctd is not None and k % self.loop.ctd_every == 0 \
                 and k != self._ctd_k:  # once per sample (a republished state is not one)
             self._ctd_k = k
@@ -333,6 +340,22 @@ class SimulatorNode(GliderNode):
             v = self.loop.current.velocity(self.t_ns() * 1e-9, *x3[X3.position])
             self.pub_current.publish(water_current_to_msg(v, stamp, self.odom_frame,
                                                           self._current_msg))
+
+    def _publish_battery(self) -> None:
+        """Publish the battery's account at the current sample."""
+        assert self.loop.meter is not None
+        self._battery_k = self.gate.k
+        self.pub_battery.publish(battery_to_msg(self.loop.meter, ns_to_stamp(self.t_ns()),
+                                                self.base_frame, self._battery_msg))
+
+    def _battery_due(self, k: int) -> bool:
+        """Whether sample ``k`` carries a battery sample (module docstring)."""
+        meter = self.loop.meter
+        assert meter is not None
+        low = meter.below_limit and not self._battery_low
+        self._battery_low = meter.below_limit
+        return (k % self._battery_every == 0 or low or meter.empty
+                or not self.gate.active)
 
     # ------------------------------------------------------------------ stepping
 
@@ -430,6 +453,8 @@ class SimulatorNode(GliderNode):
         end = 'complete' if state == MissionState.COMPLETE else 'ended'
         idle = not self.gate.active
         self._do(self.gate.mission(state in _ACTIVE, time.monotonic(), end))
+        if not idle and not self.gate.active and self._battery_k != self.gate.k:
+            self._publish_battery()  # the mission's last sample
         if idle and self.gate.active:  # surfaced at the last one's end: it dives from there
             self.loop.mission_begins(self.gate.k, self.x)
 
