@@ -216,8 +216,8 @@ def test_recorded_mission_exports_pass_the_checkers(ros_env: dict[str, str],
     scenario = tmp_path / 'survey_short_3d.yaml'
     scenario.write_text(yaml.safe_dump(doc))
     run = subprocess.run([*MISSION, str(scenario), '--json', '--runs', str(tmp_path / 'runs'),
-                          '--wall-limit', '900'], env=ros_env, capture_output=True, text=True,
-                         timeout=1000)
+                          '--wall-limit', '900', '--no-analyze'], env=ros_env,
+                         capture_output=True, text=True, timeout=1000)
     assert run.returncode == 0, run.stderr
     summary = json.loads(run.stdout)
     assert summary['stopped_by'] == 'complete'
