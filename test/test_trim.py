@@ -38,6 +38,7 @@ def test_json_straight_from_ballast(capsys: pytest.CaptureFixture[str]) -> None:
     assert doc['m_b'] == 1.354 and doc['radius'] is None and doc['period'] is None
     assert doc['steady_residual'] < 1e-9
     assert {'alpha_deg', 'beta_deg', 'phi_deg', 'omega3', 'm_0', 'P_P1', 'Omega2'} <= set(doc)
+    assert doc['vehicle_file'] == ROGUE and doc['override_files'] == []
 
 
 def test_json_spiral(capsys: pytest.CaptureFixture[str]) -> None:
@@ -48,6 +49,12 @@ def test_json_spiral(capsys: pytest.CaptureFixture[str]) -> None:
     assert doc['radius'] == pytest.approx(eq.radius, rel=1e-12)
     assert doc['period'] == pytest.approx(eq.period, rel=1e-12)
     assert doc['r_P2'] == pytest.approx(eq.r_p[1], rel=1e-12)
+
+
+def test_json_vehicle_file_is_a_path(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main([SLOCUM, ROGUE, '--xi', '-30', '--speed', '0.3', '--json']) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc['vehicle_file'] == SLOCUM and doc['override_files'] == [ROGUE]
 
 
 def _run(*args: str) -> subprocess.CompletedProcess[str]:

@@ -35,7 +35,8 @@ examples:
 
 Angles are in degrees on the command line (xi + up, roll + right wing down); JSON keys are
 the thesis symbols in SI units with angles in degrees under a _deg suffix; radius and period
-are null for a straight glide. Exit status 2 on a bad file or an infeasible request.
+are null for a straight glide; vehicle_file is the first file's path, override_files the
+later ones (a list, empty for one file). Exit status 2 on a bad file or an infeasible request.
 """
 
 
@@ -109,7 +110,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     feasible = feasible_glide_angles(veh)
     residual = steady_residual(eq, veh)
     if args.json:
-        doc = {"vehicle_file": list(args.vehicle), **eq.as_dict(), "xi_deg": args.xi,
+        doc = {"vehicle_file": args.vehicle[0], "override_files": args.vehicle[1:],
+               **eq.as_dict(), "xi_deg": args.xi,
                "feasible_xi_deg": [math.degrees(f) for f in feasible],
                "steady_residual": residual}
         print(json.dumps(doc, indent=2))
