@@ -12,6 +12,7 @@ import socket
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import pyarrow.parquet as pq
@@ -255,38 +256,72 @@ def _wait_rows(journal: Path, n: int, proc: subprocess.Popen, timeout: float) ->
         time.sleep(0.1)
 
 
-def test_ctrl_c_is_one_line_and_status_130(tmp_path: Path) -> None:
-    """Ctrl-C (SIGINT to the whole process group, the local cluster's workers too) mid-sweep:
-    one line on stderr and 130 (the workers printed a distributed.nanny CancelledError
-    traceback each before it), nothing left running, the finished runs in the journal."""
-    f = sweep_file(tmp_path, samples=200, loop="scalar")  # ~1 s a run: still running
-    out = tmp_path / "out"
-    with open(tmp_path / "err.txt", "w") as err:
-        proc = subprocess.Popen(  # as a shell starts it: SIGINT not ignored
-            [str(BIN / "glider-sweep"), str(f), "--out", str(out), "--workers", "2",
-             "--chunk", "1", "--quiet"], stdout=subprocess.DEVNULL, stderr=err,
-            start_new_session=True,
+def _ctrl_c_sweep(args: list[str], err_file: Path, ready: Callable[[], bool],
+                  env: dict[str, str] | None = None, delay: float = 0.0) -> int:
+    """Start ``glider-sweep ARGS`` in its own process group as a shell starts it (SIGINT not
+    ignored), wait until ``ready()`` and ``delay`` s more, send SIGINT to the whole group
+    (the local cluster's processes too, as Ctrl-C does), return the exit status once every
+    process of the group is gone."""
+    with open(err_file, "w") as err:
+        proc = subprocess.Popen(
+            [str(BIN / "glider-sweep"), *args], stdout=subprocess.DEVNULL, stderr=err,
+            start_new_session=True, env=env,
             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
         try:
-            _wait_rows(out / JOURNAL, 2, proc, timeout=240)
+            deadline = time.monotonic() + 240
+            while not ready():
+                assert proc.poll() is None, err_file.read_text()
+                assert time.monotonic() < deadline, "not ready to be interrupted in 240 s"
+                time.sleep(0.02)
+            time.sleep(delay)
             os.killpg(proc.pid, signal.SIGINT)
-            assert proc.wait(timeout=120) == 130
+            status = proc.wait(timeout=120)
+            deadline = time.monotonic() + 30
+            while True:  # the cluster's processes (the same group) end with it
+                try:
+                    os.killpg(proc.pid, 0)
+                except ProcessLookupError:
+                    return status
+                assert time.monotonic() < deadline, "a process of the sweep outlived it"
+                time.sleep(0.2)
         finally:
             with contextlib.suppress(ProcessLookupError):
                 os.killpg(proc.pid, signal.SIGKILL)
             proc.wait()
+
+
+def test_ctrl_c_is_one_line_and_status_130(tmp_path: Path) -> None:
+    """Ctrl-C mid-sweep: one line on stderr and 130 (the workers printed a distributed.nanny
+    CancelledError traceback each before it), nothing left running, the finished runs in
+    the journal."""
+    f = sweep_file(tmp_path, samples=200, loop="scalar")  # ~1 s a run: still running
+    out = tmp_path / "out"
+
+    def two_rows() -> bool:
+        journal = out / JOURNAL
+        return journal.exists() and len(journal.read_text().splitlines()) >= 2
+
+    assert _ctrl_c_sweep([str(f), "--out", str(out), "--workers", "2", "--chunk", "1",
+                          "--quiet"], tmp_path / "err.txt", two_rows) == 130
     assert (tmp_path / "err.txt").read_text().splitlines() == [
         f"glider-sweep: interrupted; the finished runs are in {out / JOURNAL}: continue with "
         "--resume"]
-    deadline = time.monotonic() + 30
-    while True:  # the cluster's processes (the same group) end with it
-        try:
-            os.killpg(proc.pid, 0)
-        except ProcessLookupError:
-            break
-        assert time.monotonic() < deadline, "a process of the sweep outlived it"
-        time.sleep(0.2)
     assert (out / JOURNAL).read_text().splitlines()
+
+
+def test_ctrl_c_while_the_local_cluster_starts_stops_the_sweep(tmp_path: Path) -> None:
+    """Ctrl-C in the seconds the local cluster's workers take to start (SIGINT 0.3 s after
+    the sweep's stamp appears, just before the cluster starts): the sweep stops with its one
+    line and 130 once the workers are up, nothing left running (the start-up ignored SIGINT:
+    the Ctrl-C was lost and the sweep ran its 200 runs to the end, exit 0)."""
+    f = sweep_file(tmp_path, samples=200, loop="scalar")
+    out = tmp_path / "out"
+    err_file = tmp_path / "err.txt"
+    assert _ctrl_c_sweep([str(f), "--out", str(out), "--workers", "2", "--quiet"], err_file,
+                         (out / STAMP).exists, delay=0.3) == 130, err_file.read_text()
+    assert err_file.read_text().splitlines() == [
+        "glider-sweep: interrupted; no run had finished (nothing to resume)"]
+    assert not (out / JOURNAL).exists() or not (out / JOURNAL).read_text()
 
 
 def test_ctrl_c_before_the_first_run_says_no_run_had_finished(tmp_path: Path) -> None:
@@ -299,24 +334,9 @@ def test_ctrl_c_before_the_first_run_says_no_run_had_finished(tmp_path: Path) ->
     f = sweep_file(tmp_path, samples=4)
     out = tmp_path / "out"
     err_file = tmp_path / "err.txt"
-    with open(err_file, "w") as err:
-        proc = subprocess.Popen(
-            [str(BIN / "glider-sweep"), str(f), "--out", str(out), "--workers", "1",
-             "--quiet"], stdout=subprocess.DEVNULL, stderr=err, start_new_session=True,
-            env=dict(os.environ, NUMBA_CACHE_DIR=str(cache)),
-            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-        try:
-            deadline = time.monotonic() + 120
-            while "compiling" not in err_file.read_text():
-                assert proc.poll() is None, err_file.read_text()
-                assert time.monotonic() < deadline, "no compile notice in 120 s"
-                time.sleep(0.1)
-            os.killpg(proc.pid, signal.SIGINT)
-            assert proc.wait(timeout=120) == 130
-        finally:
-            with contextlib.suppress(ProcessLookupError):
-                os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
+    assert _ctrl_c_sweep([str(f), "--out", str(out), "--workers", "1", "--quiet"], err_file,
+                         lambda: "compiling" in err_file.read_text(),
+                         env=dict(os.environ, NUMBA_CACHE_DIR=str(cache))) == 130
     notice, *rest = err_file.read_text().splitlines()
     assert notice.startswith("glider-sweep: compiling the fast closed loop")
     assert f"cached in {cache}" in notice

@@ -16,6 +16,7 @@ import json
 import logging
 import math
 import multiprocessing
+import multiprocessing.forkserver
 import os
 import signal
 import threading
@@ -120,7 +121,8 @@ def _warm_up(sweep: Sweep, values: tuple[tuple[float, ...], ...],
     load it then instead of each compiling it); ``notice`` is told so first (it takes a
     minute or more: the user must not think the sweep hangs), with where numba caches it.
 
-    The compile runs in a child process ignoring SIGINT, this one waiting for it: Ctrl-C
+    The compile runs in a child process ignoring SIGINT (forked from the quiet forkserver),
+    this one waiting for it: Ctrl-C
     reaches this process at once and ends the child (numba's compile, in-process, let a
     KeyboardInterrupt be swallowed by a finalizer and went on). Nothing to do when the cache
     holds the loop already, or when numba has nowhere to keep it (each worker compiles)."""
@@ -135,15 +137,13 @@ def _warm_up(sweep: Sweep, values: tuple[tuple[float, ...], ...],
                    "writable cache directory: every sweep compiles it again; set "
                    "NUMBA_CACHE_DIR to one)")
         return
-    child = multiprocessing.get_context("spawn").Process(
+    child = _quiet_forkserver().Process(
         target=_compile_fast_loop, args=(sweep.scenario_for(values),), daemon=True)
-    with _workers_leave_ctrl_c():
-        child.start()
-    # said once Ctrl-C is this process's again (said before the start, a Ctrl-C at once was
-    # lost while SIGINT was ignored for the child's start: the sweep ran on, exit 0)
-    if notice is not None:
-        notice(f"compiling the fast closed loop, a minute or more (once; cached in {where})")
     try:
+        child.start()
+        if notice is not None:
+            notice(f"compiling the fast closed loop, a minute or more (once; cached in "
+                   f"{where})")
         child.join()
     finally:
         if child.is_alive():
@@ -162,19 +162,40 @@ def _failed_rows(sweep: Sweep, chunk: list[tuple[int, Any]], err: str) -> list[d
     return rows
 
 
+def _quiet_forkserver() -> multiprocessing.context.BaseContext:
+    """The forkserver context, its server started with SIGINT ignored.
+
+    Every process forked from it inherits that: the compile child, the local cluster's
+    workers, a worker its nanny restarts. Ctrl-C reaches the whole process group and this
+    process alone answers it (it closes the cluster; a worker killed by it printed a
+    traceback before the one-line message). SIGINT is ignored here only for the fork and
+    exec of the server (milliseconds, once): ignoring it for the cluster's start-up instead
+    lost a Ctrl-C of those seconds, and the sweep ran on to its end."""
+    main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+    try:
+        multiprocessing.forkserver.ensure_running()
+    finally:
+        if main:
+            signal.signal(signal.SIGINT, previous)
+    return multiprocessing.get_context("forkserver")
+
+
 @contextlib.contextmanager
-def _workers_leave_ctrl_c() -> Iterator[None]:
-    """SIGINT ignored while the local cluster's processes start (they inherit it): Ctrl-C
-    reaches the whole process group, and this process alone answers it (it closes the
-    cluster); a worker killed by it printed a traceback before the one-line message."""
+def _ctrl_c_deferred() -> Iterator[None]:
+    """A Ctrl-C inside is raised as KeyboardInterrupt at its end: one raised inside the local
+    cluster's start-up left a half-built cluster (a traceback at exit)."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    interrupted: list[int] = []
+    previous = signal.signal(signal.SIGINT, lambda signum, _frame: interrupted.append(signum))
     try:
         yield
     finally:
         signal.signal(signal.SIGINT, previous)
+    if interrupted:
+        raise KeyboardInterrupt
 
 
 def _connect(scheduler: str | None, workers: int, timeout: float) -> tuple[Any, Any]:
@@ -199,16 +220,20 @@ def _connect(scheduler: str | None, workers: int, timeout: float) -> tuple[Any, 
     # the workers' logs stay quiet: a run that raises comes back as its failed row, a lost
     # worker as KilledWorker; what they logged at ERROR was their heartbeat to a scheduler
     # already closed by a Ctrl-C (a traceback on the sweep's stderr, a CI run)
-    with _workers_leave_ctrl_c(), warnings.catch_warnings():
-        # its HTTP server (health, metrics) takes another port when 8787 is taken (two
-        # sweeps at once): distributed warns on stderr, which is the sweep's one line
-        warnings.filterwarnings("ignore", message="Port .* is already in use")
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                               dashboard_address=None, silence_logs=logging.CRITICAL)
+    _quiet_forkserver()
+    cluster = None
     try:
-        return Client(cluster, set_as_default=False), cluster
+        with _ctrl_c_deferred(), warnings.catch_warnings():
+            # its HTTP server (health, metrics) takes another port when 8787 is taken (two
+            # sweeps at once): distributed warns on stderr, which is the sweep's one line
+            warnings.filterwarnings("ignore", message="Port .* is already in use")
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                   dashboard_address=None, silence_logs=logging.CRITICAL)
+            client = Client(cluster, set_as_default=False)
+        return client, cluster
     except BaseException:
-        cluster.close()
+        if cluster is not None:
+            cluster.close()
         raise
 
 
@@ -236,6 +261,7 @@ def execute(sweep: Sweep, out: Path, *, scheduler: str | None = None,
     SchedulerUnreachableError
         ``scheduler`` did not answer within ``connect_timeout`` s.
     """
+    import dask
     from distributed import as_completed
     from distributed.scheduler import KilledWorker
 
@@ -251,40 +277,45 @@ def execute(sweep: Sweep, out: Path, *, scheduler: str | None = None,
         if pending:
             if sweep.loop == "fast" and scheduler is None:
                 _warm_up(sweep, pending[0][1], notice)
-            client, cluster = _connect(scheduler, n_workers, connect_timeout)
-            try:
-                if scheduler is not None:
-                    n_workers = max(1, len(client.scheduler_info().get("workers", {})))
-                size = chunk or max(1, min(MAX_CHUNK, math.ceil(len(pending) / (4 * n_workers))))
-                chunks = [pending[i:i + size] for i in range(0, len(pending), size)]
-                tag = fingerprint(sweep)[:12]
-                remote = client.scatter(sweep, broadcast=True)
-                futures = {client.submit(run_chunk, remote, c, key=f"glider-sweep-{tag}-"
-                                         f"{c[0][0]}", pure=False, retries=0): c
-                           for c in chunks}
-                done0 = len(journal.rows)
-                for fut in as_completed(list(futures), loop=client.loop):
-                    c = futures[fut]
-                    try:
-                        rows, cpu = fut.result()
-                    except KilledWorker as exc:
-                        rows, cpu = _failed_rows(sweep, c, f"KilledWorker: {exc}"), 0.0
-                    except Exception as exc:
-                        rows, cpu = _failed_rows(sweep, c, f"{type(exc).__name__}: {exc}"), 0.0
-                    new = journal.add(rows)
-                    fresh_sim += sum(r.get("sim_time_s") or 0.0 for r in new)
-                    fresh_cpu += cpu
-                    failed += sum(1 for r in new if r["outcome"] == FAILED)
-                    if progress is not None:
-                        n = len(journal.rows)
-                        el = time.perf_counter() - t0
-                        rate = (n - done0) / el if el > 0 else 0.0
-                        eta = (sweep.samples - n) / rate if rate > 0 else None
-                        progress(Progress(n, failed, sweep.samples, el, eta))
-            finally:
-                client.close()
-                if cluster is not None:
-                    cluster.close()
+            # the local workers fork from the quiet forkserver (a restarted one too)
+            forkserver = {"distributed.worker.multiprocessing-method": "forkserver"}
+            with dask.config.set(forkserver if scheduler is None else {}):
+                client, cluster = _connect(scheduler, n_workers, connect_timeout)
+                try:
+                    if scheduler is not None:
+                        n_workers = max(1, len(client.scheduler_info().get("workers", {})))
+                    size = chunk or max(1, min(MAX_CHUNK,
+                                               math.ceil(len(pending) / (4 * n_workers))))
+                    chunks = [pending[i:i + size] for i in range(0, len(pending), size)]
+                    tag = fingerprint(sweep)[:12]
+                    remote = client.scatter(sweep, broadcast=True)
+                    futures = {client.submit(run_chunk, remote, c, key=f"glider-sweep-{tag}-"
+                                             f"{c[0][0]}", pure=False, retries=0): c
+                               for c in chunks}
+                    done0 = len(journal.rows)
+                    for fut in as_completed(list(futures), loop=client.loop):
+                        c = futures[fut]
+                        try:
+                            rows, cpu = fut.result()
+                        except KilledWorker as exc:
+                            rows, cpu = _failed_rows(sweep, c, f"KilledWorker: {exc}"), 0.0
+                        except Exception as exc:
+                            err = f"{type(exc).__name__}: {exc}"
+                            rows, cpu = _failed_rows(sweep, c, err), 0.0
+                        new = journal.add(rows)
+                        fresh_sim += sum(r.get("sim_time_s") or 0.0 for r in new)
+                        fresh_cpu += cpu
+                        failed += sum(1 for r in new if r["outcome"] == FAILED)
+                        if progress is not None:
+                            n = len(journal.rows)
+                            el = time.perf_counter() - t0
+                            rate = (n - done0) / el if el > 0 else 0.0
+                            eta = (sweep.samples - n) / rate if rate > 0 else None
+                            progress(Progress(n, failed, sweep.samples, el, eta))
+                finally:
+                    client.close()
+                    if cluster is not None:
+                        cluster.close()
     finally:
         journal.close()
     wall = time.perf_counter() - t0
