@@ -27,6 +27,7 @@ from rclpy.executors import SingleThreadedExecutor
 from glider_ros.bag import reader
 from glider_ros.model.scenario import load_scenario
 from glider_ros.ros.graph import Graph, executable, missing, node_command
+from glider_ros.ros.status_rate import STATUS_PERIOD
 
 pytestmark = pytest.mark.graph
 
@@ -92,7 +93,8 @@ def _stamps(bag: Path) -> dict[str, np.ndarray]:
 
 def test_starved_recorder_loses_nothing(ros_env: dict[str, str], tmp_path: Path) -> None:
     """2D lockstep mission, recorder SIGSTOPped 2 s mid-flight: every topic has a message for
-    every period of the mission (set-points and status: every guidance period), and the
+    every period of the mission (set-points: every guidance period; status: at least every
+    STATUS_PERIOD), and the
     recorder reports no loss (with the 10-sample history of set-point and status, this stall
     lost 767 of each)."""
     runs = tmp_path / 'runs'
@@ -127,8 +129,10 @@ def test_starved_recorder_loses_nothing(ros_env: dict[str, str], tmp_path: Path)
                   '/glider/setpoint', '/glider/guidance_status'):
         t = np.unique(stamps[topic])
         flight = t[(t > 0.0) & (t <= t_end - period)]
-        step = sc.timing.guidance_period if topic in ('/glider/setpoint',
-                                                      '/glider/guidance_status') else period
+        step = {'/glider/setpoint': sc.timing.guidance_period,
+                # a status at each change, else once per STATUS_PERIOD (status_rate.py)
+                '/glider/guidance_status': max(sc.timing.guidance_period, STATUS_PERIOD),
+                }.get(topic, period)
         gaps = np.diff(flight)
         assert len(flight) > 0.9 * t_end / step, (topic, len(flight))
         assert gaps.max() < step * 1.5, (topic, float(gaps.max()), flight[np.argmax(gaps)])

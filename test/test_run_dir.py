@@ -15,6 +15,7 @@ from PIL import Image
 from glider_ros.bag import reader
 from glider_ros.model.scenario import load_scenario
 from glider_ros.model.simulate import build_mission
+from glider_ros.ros.status_rate import STATUS_PERIOD
 
 MISSION = [sys.executable, '-m', 'glider_ros.cli.mission']
 SCENARIO = 'target_700_100_2d'
@@ -51,6 +52,11 @@ def test_recorded_run_directory(ros_env: dict[str, str], tmp_path: Path) -> None
         assert counts.get(topic, 0) > 0, topic
     # every period of the mission has its command in the bag, as the runner saw its states
     assert counts['/glider/actuator_cmd'] >= doc['samples_expected'] - 1
+    # 2D guidance steps every period, its status at a change or once per STATUS_PERIOD (a
+    # status each step was a message per period): the analysis below still gives headless
+    step = sc.timing.control_period
+    assert counts['/glider/setpoint'] >= doc['samples_expected'] - 1
+    assert counts['/glider/guidance_status'] < 2 * doc['samples_expected'] * step / STATUS_PERIOD
     assert {p.stem for p in (run / 'logs').glob('*.log')} >= {'simulator', 'controller',
                                                              'guidance', 'recorder'}
     _state_before_clock(run / 'bag')

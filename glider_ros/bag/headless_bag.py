@@ -1,6 +1,7 @@
 """A bag of a headless mission: the topics the analysis and the exports read (odom,
-internal_state, setpoint, guidance_status with the outcome, the target of each step and the
-kinds of its events, water_current, ctd) with the custom_data the mission runner writes,
+internal_state, setpoint, guidance_status with the outcome, the target and the kinds of the
+events of the steps it reports, at the graph's rate: :mod:`glider_ros.ros.status_rate`,
+water_current, ctd) with the custom_data the mission runner writes,
 through :class:`~glider_ros.bag.writer.BagWriter`, so that the exports and the analysis can
 be tested and timed on a long mission without flying it through the graph."""
 
@@ -30,6 +31,7 @@ from glider_ros.ros.conversions import (
     odometry_from_state,
     water_current_to_msg,
 )
+from glider_ros.ros.status_rate import STATUS_PERIOD, StatusRate
 
 __all__ = ["write_headless_bag"]
 
@@ -58,6 +60,7 @@ def write_headless_bag(path: Path, sc: Scenario, res: MissionResult,
                       datum_height=repr(sc.datum.height))
     qos = [qos_to_dict(QoSProfile(depth=10))]
     every = sc.timing.guidance_every
+    rate = StatusRate(round(STATUS_PERIOD * NS))
     with BagWriter(path, custom_data=custom) as w:
         odom = w.add_topic('/glider/odom', 'nav_msgs/msg/Odometry', qos)
         internal = w.add_topic('/glider/internal_state', 'glider_msgs/msg/InternalState', qos)
@@ -99,9 +102,12 @@ def write_headless_bag(path: Path, sc: Scenario, res: MissionResult,
                 st.miss_distance = res.miss_distance
             st.header.stamp = stamp
             target = res.target_ned if res.target_series is None else res.target_series[k]
+            aimed = None
             if target is not None and math.isfinite(target[0]):
+                aimed = ned_to_enu(tuple(float(v) for v in target))
                 st.target.header.frame_id = 'odom'
-                st.target.point.x, st.target.point.y, st.target.point.z = ned_to_enu(
-                    tuple(target))
-            w.write(status, serialize_message(st), log)
+                st.target.point.x, st.target.point.y, st.target.point.z = aimed
+            key = (st.mission_state, st.mode, st.outcome, st.outcome_reason, aimed)
+            if rate.due(round(float(t) * NS), key, st.events):
+                w.write(status, serialize_message(st), log)
     return path

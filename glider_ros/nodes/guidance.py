@@ -13,10 +13,14 @@ frame, or outside the operating area (horizontal distance from the ``odom`` orig
 ``accepted=false`` and the reason; topic: one logged error) and the mission in flight goes on
 untouched.  A new target during a mission re-plans from where the glider is.
 
-Publishes ``setpoint`` and ``guidance_status`` every guidance period of a mission:
+Publishes ``setpoint`` every guidance period of a mission:
 - real time: on a timer on sim time (``timing.guidance_period``) from the latest ``odom``;
 - lockstep: on the ``odom`` sample t_k with k % guidance_every == 0, once per sample, so the
-  controller (which waits for it) flies the headless sequence.
+  controller (which waits for it) flies the headless sequence;
+and ``guidance_status`` with the step's set-point when what it reports (mission state, mode,
+outcome, target, message) changed or the step had events, else once per ``status_period``
+s of sim time (:class:`glider_ros.ros.status_rate.StatusRate`; 2D guidance steps every
+control period); its readers hold the latest status until the next.
 The node also reports when the simulator steps without ``actuator_cmd`` during a mission (a
 lost controller).
 
@@ -41,6 +45,7 @@ from __future__ import annotations
 import math
 import time
 
+from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PointStamped, Vector3Stamped
 from glider_msgs.action import FollowWaypoints
 from glider_msgs.msg import ActuatorCommand, GlideSetpoint, GuidanceStatus
@@ -50,7 +55,6 @@ from nav_msgs.msg import Odometry
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.action.server import ServerGoalHandle
 from rclpy.clock import Clock, ClockType
-from rclpy.serialization import deserialize_message
 from rclpy.task import Future
 from sensor_msgs.msg import BatteryState, FluidPressure
 
@@ -66,9 +70,8 @@ from glider_ros.ros.conversions import (
     ConversionError,
     battery_fraction_from_msg,
     current_estimate_from_msg,
-    header_stamp_ns,
     ns_to_stamp,
-    pose_twist_from_odometry,
+    odometry_pose_twist_cdr,
     pressure_from_msg,
     setpoint_to_msg,
     stamp_to_ns,
@@ -78,6 +81,7 @@ from glider_ros.ros.conversions import (
 )
 from glider_ros.ros.diagnostics import guidance_status, setpoint_text
 from glider_ros.ros.node_params import GliderNode, NodeParam, TimerStats, run_node
+from glider_ros.ros.status_rate import STATUS_PERIOD, StatusRate
 from glider_ros.ros.timing import ControllerWatch
 from glider_ros.ros.waypoints_action import feedback_msg, plan_from_goal, result_msg
 
@@ -87,6 +91,8 @@ PARAMS = (
               'origin (horizontal) are refused [m]', 1.0, 1e6),
     NodeParam('odom_frame', 'odom', 'world frame id (ENU) of targets and status'),
     NodeParam('ned_frame', 'odom_ned', 'world frame id (NED) accepted for targets'),
+    NodeParam('status_period', STATUS_PERIOD, 'sim s between two guidance_status that '
+              'report no change (0: one each guidance step) [s]', 0.0, 3600.0),
 )
 _ACTIVE = (MissionState.TRANSIT, MissionState.SURFACING)
 WATCH_PERIOD = 0.25  # s wall, at most: controller watchdog
@@ -94,6 +100,8 @@ WATCH_PERIOD = 0.25  # s wall, at most: controller watchdog
 READY_MESSAGE = 'idle: glider position known, waiting for a target'
 # the guidance reads position and attitude only; the rest of X3 is not on odom
 _NOT_ON_ODOM = [math.nan] * 7
+#: an odometry sample as the guidance keeps it: stamp (ns), the first 13 elements of X3
+Pose = tuple[int, list[float]]
 
 
 class GuidanceNode(GliderNode):
@@ -109,11 +117,8 @@ class GuidanceNode(GliderNode):
         nav = self.sc.navigation
         self.briefing = None if loop.onboard is None else loop.onboard.briefing
         self.on_estimate = nav.estimate
-        self._odom: Odometry | None = None
-        self._odom_ns = -1  # stamp of the latest odom sample (ns)
-        # the latest sample while guidance is not due, kept serialized (_latest_odom)
-        self._odom_raw: bytes | None = None
-        self._nav_odom: Odometry | None = None  # the navigator's estimate (on the estimate)
+        self._odom: Pose | None = None  # the latest odom sample
+        self._nav_odom: Pose | None = None  # the navigator's estimate (on the estimate)
         self._nav_current: NavCurrent | None = None  # its briefing (onboard navigation)
         self._pressure: FluidPressure | None = None  # the depth flown once navigation is lost
         self.lost_after = nav.lost_after
@@ -122,8 +127,9 @@ class GuidanceNode(GliderNode):
         self._last_k = -1
         self._n_events = 0
         self._message = 'idle: waiting for a target'
-        self._target_msg = PointStamped()
         self._sp_msg = GlideSetpoint()
+        self._status_msg = GuidanceStatus()
+        self.status_rate = StatusRate(round(p['status_period'] * 1e9))
         self._sp: Setpoint | None = None  # the latest set-point (debug log of its changes)
         watch_period = min(WATCH_PERIOD, self.timeouts.controller_timeout / 4)
         self.controller_watch = ControllerWatch(self.timeouts, watch_period, time.monotonic())
@@ -134,10 +140,10 @@ class GuidanceNode(GliderNode):
         self.pub_estimate = None if not flown else self.create_publisher(
             Vector3Stamped, 'water_current_estimate', qos.STATE)
         self._estimate_msg = Vector3Stamped()
-        # raw: in lockstep only the due samples are deserialized (_on_odom_raw)
-        self.subscribe(Odometry, 'odom', self._on_odom_raw, qos.STATE, raw=True)
+        # raw: read from their CDR bytes, not deserialized (conversions.odometry_pose_twist_cdr)
+        self.subscribe(Odometry, 'odom', self._on_odom, qos.STATE, raw=True)
         if self.on_estimate:
-            self.subscribe(Odometry, 'nav/odom', self._on_nav_odom, qos.STATE)
+            self.subscribe(Odometry, 'nav/odom', self._on_nav_odom, qos.STATE, raw=True)
             self.subscribe(FluidPressure, 'pressure', self._on_pressure, qos.STATE)
         if self.briefing is not None:
             self.subscribe(NavCurrent, 'nav/current', self._on_nav_current, qos.STATE)
@@ -175,16 +181,16 @@ class GuidanceNode(GliderNode):
 
     # ------------------------------------------------------------------ state
 
-    def _k(self, msg: Odometry | NavCurrent | FluidPressure) -> int:
-        return round(stamp_to_ns(msg.header.stamp) / self.period_ns)
+    def _k(self, msg: Pose | NavCurrent | FluidPressure) -> int:
+        t_ns = msg[0] if isinstance(msg, tuple) else stamp_to_ns(msg.header.stamp)
+        return round(t_ns / self.period_ns)
 
-    def _state(self, msg: Odometry | None = None) -> tuple[float, tuple[float, ...]]:
-        """(t, state) of the latest odom sample (or of ``msg``), t = k * control_period as
+    def _state(self, pose: Pose | None = None) -> tuple[float, tuple[float, ...]]:
+        """(t, state) of the latest odom sample (or of ``pose``), t = k * control_period as
         headless."""
-        msg = self._latest_odom() if msg is None else msg
-        assert msg is not None
-        x3 = pose_twist_from_odometry(msg) + _NOT_ON_ODOM
-        return self._k(msg) * self.period, self.model.from_3d(x3)
+        pose = self._odom if pose is None else pose
+        assert pose is not None
+        return self._k(pose) * self.period, self.model.from_3d(pose[1] + _NOT_ON_ODOM)
 
     def _watch_navigation(self, k: int) -> None:
         """Navigation lost (module docstring): the latest nav/odom lags sample k by more
@@ -220,10 +226,10 @@ class GuidanceNode(GliderNode):
         self._last_k = k
         self.update(k)
 
-    def _on_nav_odom(self, msg: Odometry) -> None:
-        pose_twist_from_odometry(msg)  # refuses a non-finite estimate before it is kept
-        self._nav_odom = msg
-        self._lockstep_step(self._k(msg))
+    def _on_nav_odom(self, data: bytes) -> None:
+        # a non-finite estimate is refused before it is kept
+        self._nav_odom = odometry_pose_twist_cdr(data, finite=True)
+        self._lockstep_step(self._k(self._nav_odom))
 
     def _on_pressure(self, msg: FluidPressure) -> None:
         pressure_from_msg(msg)  # refuses a non-finite one before it is kept
@@ -236,41 +242,14 @@ class GuidanceNode(GliderNode):
         self._nav_current = msg
         self._lockstep_step(self._k(msg))
 
-    def _on_odom_raw(self, data: bytes) -> None:
-        """A lockstep sample guidance is not due on (3D: 9 of 10) is only a sign that the
-        simulator stepped: kept serialized, deserialized if asked for (:meth:`_latest_odom`);
-        the others go to :meth:`_on_odom`."""
-        t_ns = header_stamp_ns(data)
-        if (self.lockstep and self._odom is not None and not self.on_estimate
-                and self.guidance.mission_state in _ACTIVE
-                and round(t_ns / self.period_ns) % self.every != 0):
-            if t_ns != self._odom_ns:
-                self.controller_watch.new_sample()
-            self._odom_ns, self._odom_raw = t_ns, data
-            return
-        self._on_odom(deserialize_message(data, Odometry))
-
-    def _latest_odom(self) -> Odometry | None:
-        """The latest odom sample (a kept serialized one deserialized now; a non-finite one
-        refused, the one before it kept)."""
-        data, self._odom_raw = self._odom_raw, None
-        if data is not None:
-            msg = deserialize_message(data, Odometry)
-            try:
-                pose_twist_from_odometry(msg)
-                self._odom = msg
-            except ConversionError as exc:
-                self.refusals.refuse('odom', str(exc))
-        return self._odom
-
-    def _on_odom(self, msg: Odometry) -> None:
-        pose_twist_from_odometry(msg)  # refuses a non-finite sample before it is kept
+    def _on_odom(self, data: bytes) -> None:
+        # a non-finite sample is refused before it is kept
+        pose = odometry_pose_twist_cdr(data, finite=True)
         first = self._odom is None
-        t_ns = stamp_to_ns(msg.header.stamp)
         # a new sample: the simulator stepped (a republished one, as while it waits, is not)
-        if not first and t_ns != self._odom_ns:
+        if not first and pose[0] != self._odom[0]:
             self.controller_watch.new_sample()
-        self._odom, self._odom_ns, self._odom_raw = msg, t_ns, None
+        self._odom = pose
         if first:
             # offered only now: a client waiting for the service (ros2 service call) would
             # otherwise call as soon as the node is up, before any odom, and be refused
@@ -279,7 +258,7 @@ class GuidanceNode(GliderNode):
             self.publish_status()
         if self.guidance.mission_state not in _ACTIVE:
             return
-        k = self._k(msg)
+        k = self._k(pose)
         self._watch_navigation(k)
         if not self.lockstep:
             return
@@ -356,7 +335,7 @@ class GuidanceNode(GliderNode):
             self._message = f"t = {ev.t:.1f} s: {ev.kind.replace('_', ' ')} {data}".strip()
             self.get_logger().info(self._message)
         self._n_events = len(self.guidance.events)
-        self.publish_status(stamp, [ev.kind for ev in events])
+        self.publish_status(stamp, [ev.kind for ev in events], step=True)
         if self._goal is not None:
             fb = feedback_msg(self.guidance, self.water_speed, self._feedback)
             fb.header.stamp, fb.header.frame_id = stamp, self.odom_frame
@@ -364,29 +343,34 @@ class GuidanceNode(GliderNode):
             if self.guidance.mission_state == MissionState.COMPLETE:
                 self._finish_goal(self._message)
 
-    def publish_status(self, stamp: object | None = None, events: list[str] | None = None
-                       ) -> None:
+    def publish_status(self, stamp: Time | None = None, events: list[str] | None = None,
+                       step: bool = False) -> None:
         """Publish guidance_status (latched) for the sample stamped ``stamp`` (None: the
         latest odom; on the estimate the guidance may step on a sample before its odom),
-        with the kinds of the ``events`` of that step."""
+        with the kinds of the ``events`` of that step; a ``step``'s only when due
+        (:class:`~glider_ros.ros.status_rate.StatusRate`, module docstring)."""
         g = self.guidance
-        msg = GuidanceStatus()
         if stamp is None:
-            odom = self._latest_odom()
-            stamp = odom.header.stamp if odom is not None else ns_to_stamp(0)
+            stamp = ns_to_stamp(self._odom[0] if self._odom is not None else 0)
+        events = events or []
+        target = None if g.target_ned is None else tuple(float(v) for v in g.target_ned)
+        key = (int(g.mission_state), int(g.mode), int(g.outcome), int(g.outcome_reason),
+               target, self._message)
+        if not self.status_rate.due(stamp_to_ns(stamp), key, events, force=not step):
+            return
+        msg = self._status_msg  # reused: only its fields are set
         msg.header.stamp = stamp
         msg.header.frame_id = self.odom_frame
-        msg.mission_state = int(g.mission_state)
-        msg.mode = int(g.mode)
+        msg.mission_state, msg.mode, msg.outcome, msg.outcome_reason = key[:4]
         msg.distance_to_target = float(g.distance_to_target)
-        msg.outcome = int(g.outcome)
-        msg.outcome_reason = int(g.outcome_reason)
         msg.miss_distance = float(g.miss_distance)
         msg.crab_angle = float(g.crab)
-        if g.target_ned is not None:
-            msg.target = target_point_enu(g.target_ned, stamp, self.odom_frame)
+        if target is None:
+            msg.target = PointStamped()
+        else:
+            target_point_enu(target, stamp, self.odom_frame, msg.target)
         msg.message = self._message
-        msg.events = events or []
+        msg.events = events
         self.pub_status.publish(msg)
 
     # ------------------------------------------------------------------ targets

@@ -83,11 +83,11 @@ def header_stamp_ns(data: bytes) -> int:
         raise ConversionError(f'not a CDR message with a header: {exc}') from None
 
 
-def odometry_pose_twist_cdr(data: bytes) -> tuple[int, list[float]]:
-    """Stamp (ns) and the first 13 elements of X3 (:func:`pose_twist_from_odometry`, not
-    checked finite) of a serialized nav_msgs/Odometry, read from its CDR bytes: a fifth of
-    the cost of deserializing it (its two 36-element covariances are passed over).
-    ConversionError if ``data`` cannot be one."""
+def odometry_pose_twist_cdr(data: bytes, finite: bool = False) -> tuple[int, list[float]]:
+    """Stamp (ns) and the first 13 elements of X3 (:func:`pose_twist_from_odometry`; checked
+    finite only with ``finite``) of a serialized nav_msgs/Odometry, read from its CDR bytes:
+    a fifth of the cost of deserializing it (its two 36-element covariances are passed
+    over).  ConversionError if ``data`` cannot be one (or, with ``finite``, is not finite)."""
     try:
         c = CdrReader(data)
         stamp, _ = c.header()
@@ -97,7 +97,10 @@ def odometry_pose_twist_cdr(data: bytes) -> tuple[int, list[float]]:
         vx, vy, vz, wx, wy, wz = c.float64s(6)
     except (ValueError, struct.error, UnicodeDecodeError) as exc:
         raise ConversionError(f'not a serialized nav_msgs/Odometry: {exc}') from None
-    return stamp, _pose_twist((px, py, pz), (qx, qy, qz, qw), (wx, wy, wz), (vx, vy, vz))
+    out = _pose_twist((px, py, pz), (qx, qy, qz, qw), (wx, wy, wz), (vx, vy, vz))
+    if finite:
+        _finite(out, 'odometry')
+    return stamp, out
 
 
 # ---------------------------------------------------------------- frames
@@ -356,10 +359,11 @@ def water_current_from_msg(msg: Vector3Stamped) -> tuple[float, float]:
     return (v[1], v[0])
 
 
-def target_point_enu(p_ned: Sequence[float], stamp: Time,
-                     frame_id: str = TARGET_FRAME_ENU) -> PointStamped:
-    """Target in NED (m) -> geometry_msgs/PointStamped in the ENU world frame."""
-    out = PointStamped()
+def target_point_enu(p_ned: Sequence[float], stamp: Time, frame_id: str = TARGET_FRAME_ENU,
+                     msg: PointStamped | None = None) -> PointStamped:
+    """Target in NED (m) -> geometry_msgs/PointStamped in the ENU world frame.  Pass ``msg``
+    to reuse one."""
+    out = PointStamped() if msg is None else msg
     out.header.stamp = stamp
     out.header.frame_id = frame_id
     out.point.x, out.point.y, out.point.z = ned_to_enu(p_ned)
