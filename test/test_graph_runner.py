@@ -232,6 +232,60 @@ def test_progress_line_of_a_schedule_shows_no_distance(ros_env: dict[str, str]) 
         rclpy.try_shutdown(context=context)
 
 
+def test_watch_reads_the_samples_from_their_bytes_and_refuses_bad_ones(
+        ros_env: dict[str, str]) -> None:
+    """The watch reads odom and internal_state from their CDR bytes (deserializing them cost
+    the flight's CPU): the track holds the good samples, with r_P and m_b of the same stamp;
+    a non-finite odom and bytes that are no message are refused and counted (a truncated
+    one raised from the runner's flight loop before)."""
+    import numpy as np
+    from rclpy.serialization import serialize_message
+
+    from glider_ros.model.description import MODEL_3D as X3
+    from glider_ros.model.scenario import load_scenario
+    from glider_ros.model.simulate import build_mission
+    from glider_ros.ros.conversions import (
+        internal_state_from_state,
+        ns_to_stamp,
+        odometry_from_state,
+    )
+    from glider_ros.ros.mission_watch import MissionWatch
+
+    context = Context()
+    rclpy.init(context=context, domain_id=int(ros_env['ROS_DOMAIN_ID']))
+    try:
+        sc = load_scenario('aligned_3d')
+        x3 = np.asarray(build_mission(sc).loop.x, dtype=float)
+        watch = MissionWatch(sc, '/glider', context=context)
+        for k in range(3):
+            stamp = ns_to_stamp(k * 100_000_000)
+            x = x3.copy()
+            x[X3.position.start + 2] += k  # one metre deeper each sample
+            watch._raw_odom.append(serialize_message(odometry_from_state(x, stamp, 'odom',
+                                                                         'base_link')))
+            watch._raw_internal.append(serialize_message(
+                internal_state_from_state(x, sc.vehicle, 0.0, stamp)))
+        bad = odometry_from_state(x3, ns_to_stamp(300_000_000), 'odom', 'base_link')
+        bad.pose.pose.position.x = math.nan
+        watch._raw_odom.extend([serialize_message(bad), b'\x00\x01\x00\x00'])
+        watch._raw_internal.append(b'\x00\x01')
+        assert watch.t_last == 0.0  # the latest is no message: refused, none before it read
+        assert sum(watch.refused.values()) == 1
+        watch.decode()
+        assert watch.t_last == pytest.approx(0.2)  # the latest good one
+        assert sum(watch.refused.values()) == 3, watch.refused  # + the NaN odom, the internal
+        track = watch.track(None)
+        np.testing.assert_allclose(track.t, [0.0, 0.1, 0.2])
+        depth = x3[X3.position.start + 2] + np.arange(3)
+        np.testing.assert_allclose(track.pos_ned[:, 2], depth, atol=1e-12)
+        np.testing.assert_allclose(track.m_b, x3[X3.m_b])
+        np.testing.assert_allclose(track.r_p, np.tile(x3[X3.r_p], (3, 1)), atol=1e-12)
+        assert watch.expected_samples() == 3
+        watch.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)
+
+
 def test_a_stopping_node_waits_until_its_samples_are_acknowledged(
         ros_env: dict[str, str], node_process: Callable[..., object]) -> None:
     """deliver_published (what every node runs before destroying its writers): with its

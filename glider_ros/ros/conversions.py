@@ -103,6 +103,18 @@ def odometry_pose_twist_cdr(data: bytes, finite: bool = False) -> tuple[int, lis
     return stamp, out
 
 
+def internal_state_masses_cdr(data: bytes) -> tuple[int, tuple[float, float, float], float]:
+    """Stamp (ns), r_P (m, body FRD) and m_b (kg) of a serialized glider_msgs/InternalState,
+    read from its CDR bytes (not checked finite); ConversionError if ``data`` cannot be one."""
+    try:
+        c = CdrReader(data)
+        stamp, _ = c.header()
+        rx, ry, rz, _, _, _, m_b = c.float64s(7)
+    except (ValueError, struct.error, UnicodeDecodeError) as exc:
+        raise ConversionError(f'not a serialized glider_msgs/InternalState: {exc}') from None
+    return stamp, (rx, ry, rz), m_b
+
+
 # ---------------------------------------------------------------- frames
 
 def ned_to_enu(p: Sequence[float]) -> tuple[float, float, float]:

@@ -22,7 +22,6 @@ from glider_msgs.srv import SetTarget
 from nav_msgs.msg import Odometry
 from rclpy.action import ActionClient
 from rclpy.node import Node
-from rclpy.serialization import deserialize_message
 from rclpy.task import Future
 from std_msgs.msg import String
 
@@ -34,12 +33,14 @@ from glider_ros.model.track import MissionTrack
 from glider_ros.ros import diagnostics, qos
 from glider_ros.ros.conversions import (
     ConversionError,
+    internal_state_masses_cdr,
     made_estimate_from_msg,
+    odometry_pose_twist_cdr,
     stamp_to_ns,
 )
 from glider_ros.ros.graph import missing
 from glider_ros.ros.inputs import foreign_publishers, publisher_nodes
-from glider_ros.ros.track import track_from_messages
+from glider_ros.ros.track import track_from_samples
 
 #: the node that must be the only publisher of each topic the watch reads
 OWNERS = {'odom': 'simulator', 'internal_state': 'simulator', 'simulator_halted': 'simulator',
@@ -82,10 +83,13 @@ class MissionWatch(Node):
         # serialized samples (raw subscriptions: the runner must keep up with lockstep)
         self._raw_odom: list[bytes] = []
         self._raw_internal: list[bytes] = []
-        self._latest_raw: bytes | None = None  # the latest odom sample and its message
-        self._latest_msg: Odometry | None = None
-        self._odom: dict[int, Odometry] = {}
-        self._internal: dict[int, InternalState] = {}
+        # the latest odom sample: its bytes and (stamp ns, first 13 elements of X3)
+        self._latest_raw: bytes | None = None
+        self._latest_read: tuple[int, list[float]] | None = None  # of _latest_raw (None: bad)
+        self._latest_pose: tuple[int, list[float]] | None = None  # the latest good one
+        self._poses: dict[int, list[float]] = {}  # stamp ns -> X3[:13] of each odom sample
+        #: stamp ns -> (r_P m, m_b kg) of each internal_state sample
+        self._masses: dict[int, tuple[tuple[float, float, float], float]] = {}
         self._setpoints: list[GlideSetpoint] = []
         self._statuses: list[GuidanceStatus] = []
         self.status: GuidanceStatus | None = None
@@ -228,32 +232,53 @@ class MissionWatch(Node):
 
     # ---------------------------------------------------------------- samples
 
-    def _latest(self) -> Odometry | None:
-        """The latest odom sample received, deserialized once (the flight loop asks several
-        times between two samples)."""
-        if not self._raw_odom:
-            return self._latest_msg  # None before any; else decoded by :meth:`decode`
-        raw = self._raw_odom[-1]
-        if raw is not self._latest_raw:
-            self._latest_raw, self._latest_msg = raw, deserialize_message(raw, Odometry)
-        return self._latest_msg
+    def _read_odom(self, data: bytes) -> tuple[int, list[float]] | None:
+        """(stamp ns, X3[:13]) of a serialized odom sample, read from its CDR bytes; None
+        (refused, counted) if it is not one or not finite."""
+        try:
+            stamp, pose = odometry_pose_twist_cdr(data)
+        except ConversionError as exc:
+            self._refuse(f'odom: {exc}')
+            return None
+        if not all(map(math.isfinite, pose)):
+            self._refuse('odom: a pose or twist not finite')
+            return None
+        return stamp, pose
+
+    def _latest(self) -> tuple[int, list[float]] | None:
+        """(stamp ns, X3[:13]) of the latest odom sample received, read once (the flight
+        loop asks several times between two samples)."""
+        if self._raw_odom and self._raw_odom[-1] is not self._latest_raw:
+            self._latest_raw = self._raw_odom[-1]
+            self._latest_read = self._read_odom(self._latest_raw)
+            self._latest_pose = self._latest_read or self._latest_pose
+        return self._latest_pose
 
     def decode(self) -> None:
-        """Deserialize the samples received so far into stamp-keyed dicts (the flight loop
-        calls it as it goes, so that the track is ready when the mission ends)."""
-        latest = self._latest()
-        for raw, out, cls in ((self._raw_odom, self._odom, Odometry),
-                              (self._raw_internal, self._internal, InternalState)):
-            for data in raw:
-                msg = latest if data is self._latest_raw else deserialize_message(data, cls)
-                out[stamp_to_ns(msg.header.stamp)] = msg
-            raw.clear()
+        """Read the samples received so far (from their CDR bytes: deserializing them
+        costs the flight's CPU) into stamp-keyed poses and masses; the flight loop calls it
+        as it goes, so that the track is ready when the mission ends."""
+        self._latest()
+        for data in self._raw_odom:
+            sample = self._latest_read if data is self._latest_raw else self._read_odom(data)
+            if sample is not None:
+                self._poses[sample[0]] = sample[1]
+                self._latest_pose = sample  # in arrival order: the latest good one
+        for data in self._raw_internal:
+            try:
+                stamp, r_p, m_b = internal_state_masses_cdr(data)
+            except ConversionError as exc:
+                self._refuse(f'internal_state: {exc}')
+                continue
+            self._masses[stamp] = (r_p, m_b)
+        self._raw_odom.clear()
+        self._raw_internal.clear()
 
     @property
     def t_last(self) -> float:
         """Sim time of the latest sample (s)."""
-        msg = self._latest()
-        return 0.0 if msg is None else stamp_to_ns(msg.header.stamp) * 1e-9
+        latest = self._latest()
+        return 0.0 if latest is None else latest[0] * 1e-9
 
     @property
     def mission_state(self) -> MissionState:
@@ -263,8 +288,8 @@ class MissionWatch(Node):
         """COMPLETE reported and its sample received."""
         if self._complete_ns is None:
             return False
-        msg = self._latest()
-        return msg is not None and stamp_to_ns(msg.header.stamp) >= self._complete_ns
+        latest = self._latest()
+        return latest is not None and latest[0] >= self._complete_ns
 
     def drain(self, spin: Any, timeout: float = 2.0) -> None:
         """Take what is still queued (the last samples) for up to ``timeout`` s
@@ -279,9 +304,9 @@ class MissionWatch(Node):
         """Sim time, depth, distance, mode, real-time factor."""
         st = self.status
         dist = st.distance_to_target if st is not None else math.nan
-        msg = self._latest()
-        t = 0.0 if msg is None else stamp_to_ns(msg.header.stamp) * 1e-9
-        z = math.nan if msg is None else -msg.pose.pose.position.z
+        latest = self._latest()
+        t = 0.0 if latest is None else latest[0] * 1e-9
+        z = math.nan if latest is None else latest[1][2]  # X3: NED, down
         rtf = t / wall if wall > 0 else 0.0
         fb = self.feedback
         leg = '' if fb is None else (f'leg {fb.leg + 1} {fb.waypoint_name or fb.waypoint_index} '
@@ -294,19 +319,19 @@ class MissionWatch(Node):
     def expected_samples(self) -> int:
         """Samples from the mission start to its end (or the last one received)."""
         self.decode()
-        if not self._odom:
+        if not self._poses:
             return 0
-        start = min(self._odom)
-        end = self._complete_ns if self._complete_ns is not None else max(self._odom)
+        start = min(self._poses)
+        end = self._complete_ns if self._complete_ns is not None else max(self._poses)
         return (end - start) // self.period_ns + 1
 
     def track(self, stop: OutcomeReason | None) -> MissionTrack:
         """The samples t_start .. t_complete as the mission track (``stop``: why the run
         stopped, None if the guidance completed it)."""
         self.decode()
-        end = self._complete_ns if self._complete_ns is not None else max(self._odom, default=0)
-        track = track_from_messages(self.sc.info.model, list(self._odom.values()),
-                                    list(self._internal.values()), self._setpoints,
-                                    self._statuses, stop, end)
+        end = self._complete_ns if self._complete_ns is not None else max(self._poses,
+                                                                           default=0)
+        track = track_from_samples(self.sc.info.model, self._poses, self._masses,
+                                   self._setpoints, self._statuses, stop, end)
         cur = self.sc.current
         return dataclasses.replace(track, target_moves=cur is not None and cur.target_drifts)

@@ -1,8 +1,9 @@
 """The mission track from the graph's messages (the mission runner's live watch), and the
 outcome read from a guidance status.
 
-:func:`track_from_messages` turns what a watch received (odometry, internal state, set-points,
-guidance status, decoded) into the :class:`~glider_ros.model.track.MissionTrack` that
+:func:`track_from_samples` turns what a watch received (poses and masses read from the
+odometry and internal state, set-points, guidance status; :func:`track_from_messages` from
+the decoded messages) into the :class:`~glider_ros.model.track.MissionTrack` that
 :func:`glider_ros.model.metrics.mission_metrics` reads, as the bag analysis and the headless
 loop do; :func:`outcome_of_status` and :func:`mission_outcome` give the mission's outcome
 (:mod:`glider_ros.model.outcome`), whose :func:`~glider_ros.model.outcome.exit_status` is the
@@ -12,7 +13,7 @@ runner's exit status.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 from glider_msgs.msg import GlideSetpoint, GuidanceStatus, InternalState
@@ -24,7 +25,7 @@ from glider_ros.model.outcome import Outcome, OutcomeReason, final_outcome
 from glider_ros.model.track import MissionTrack, euler_from_quaternions, events_from_series
 from glider_ros.ros.conversions import enu_to_ned, pose_twist_from_odometry, stamp_to_ns
 
-__all__ = ["mission_outcome", "outcome_of_status", "track_from_messages"]
+__all__ = ["mission_outcome", "outcome_of_status", "track_from_messages", "track_from_samples"]
 
 
 def outcome_of_status(msg: GuidanceStatus) -> tuple[Outcome, OutcomeReason, float]:
@@ -66,25 +67,36 @@ def track_from_messages(model: str, odometry: Sequence[Odometry],
                         statuses: Sequence[GuidanceStatus],
                         stop: OutcomeReason | None = None,
                         t_end_ns: int | None = None) -> MissionTrack:
-    """The track of the samples received (one row per odometry stamp up to ``t_end_ns``):
-    mode and ξ_d of the latest set-point, mission state and target of the latest status, r_P
-    and m_b of the internal state of the same stamp (NaN if missing), the events by
-    :func:`~glider_ros.model.track.events_from_series` (with the kinds the statuses
-    report), the outcome by
-    :func:`mission_outcome` with ``stop`` (why the run stopped; None: it completed)."""
-    by_stamp = {stamp_to_ns(m.header.stamp): m for m in odometry}
-    stamps = sorted(t for t in by_stamp if t_end_ns is None or t <= t_end_ns)
+    """:func:`track_from_samples` of decoded odometry and internal state messages (a
+    non-finite odometry raises ConversionError)."""
+    poses = {stamp_to_ns(m.header.stamp): pose_twist_from_odometry(m) for m in odometry}
+    masses = {stamp_to_ns(m.header.stamp): ((m.r_p.x, m.r_p.y, m.r_p.z), m.m_b)
+              for m in internal}
+    return track_from_samples(model, poses, masses, setpoints, statuses, stop, t_end_ns)
+
+
+def track_from_samples(model: str, poses: Mapping[int, Sequence[float]],
+                       masses: Mapping[int, tuple[Sequence[float], float]],
+                       setpoints: Sequence[GlideSetpoint], statuses: Sequence[GuidanceStatus],
+                       stop: OutcomeReason | None = None,
+                       t_end_ns: int | None = None) -> MissionTrack:
+    """The track of the samples received (one row per odometry stamp up to ``t_end_ns``).
+
+    ``poses``: stamp (ns) -> the first 13 elements of X3 (position NED m, quaternion, rates,
+    velocity); ``masses``: stamp -> (r_P m, m_b kg) of the internal state of that stamp (NaN
+    where missing). Mode and ξ_d of the latest set-point, mission state and target of the
+    latest status, the events by :func:`~glider_ros.model.track.events_from_series` (with the
+    kinds the statuses report), the outcome by :func:`mission_outcome` with ``stop`` (why the
+    run stopped; None: it completed)."""
+    stamps = sorted(t for t in poses if t_end_ns is None or t <= t_end_ns)
     n = len(stamps)
     t_ns = np.asarray(stamps, dtype=np.int64)
-    x3 = np.asarray([pose_twist_from_odometry(by_stamp[s])[X3_POSE] for s in stamps],
-                    dtype=float).reshape(n, X3_POSE.stop)
-    inner = {stamp_to_ns(m.header.stamp): m for m in internal}
+    x3 = np.asarray([poses[s][X3_POSE] for s in stamps], dtype=float).reshape(n, X3_POSE.stop)
     r_p, m_b = np.full((n, 3), np.nan), np.full(n, np.nan)
     for i, s in enumerate(stamps):
-        msg = inner.get(s)
-        if msg is not None:
-            r_p[i] = (msg.r_p.x, msg.r_p.y, msg.r_p.z)
-            m_b[i] = msg.m_b
+        inner = masses.get(s)
+        if inner is not None:
+            r_p[i], m_b[i] = inner
     sp_ns = [stamp_to_ns(m.header.stamp) for m in setpoints]
     mode = _latest(t_ns, sp_ns, [m.mode for m in setpoints], GlideMode.HOLD).astype(np.int64)
     xi_d = _latest(t_ns, sp_ns, [m.xi_d for m in setpoints], math.nan)
