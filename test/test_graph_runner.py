@@ -21,7 +21,7 @@ from pathlib import Path
 import pytest
 import rclpy
 import yaml
-from glider_msgs.msg import GuidanceStatus
+from glider_msgs.msg import GlideSetpoint, GuidanceStatus
 from rclpy.context import Context
 
 from glider_ros.bag import reader
@@ -234,10 +234,11 @@ def test_progress_line_of_a_schedule_shows_no_distance(ros_env: dict[str, str]) 
 
 def test_watch_reads_the_samples_from_their_bytes_and_refuses_bad_ones(
         ros_env: dict[str, str]) -> None:
-    """The watch reads odom and internal_state from their CDR bytes (deserializing them cost
-    the flight's CPU): the track holds the good samples, with r_P and m_b of the same stamp;
-    a non-finite odom and bytes that are no message are refused and counted (a truncated
-    one raised from the runner's flight loop before)."""
+    """The watch reads odom, internal_state and setpoint from their CDR bytes (deserializing
+    them cost the flight's CPU): the track holds the good samples, with r_P and m_b of the
+    same stamp and the mode of the latest set-point; a non-finite odom and bytes that are no
+    message are refused and counted (a truncated one raised from the runner's flight loop
+    before)."""
     import numpy as np
     from rclpy.serialization import serialize_message
 
@@ -269,17 +270,23 @@ def test_watch_reads_the_samples_from_their_bytes_and_refuses_bad_ones(
         bad.pose.pose.position.x = math.nan
         watch._raw_odom.extend([serialize_message(bad), b'\x00\x01\x00\x00'])
         watch._raw_internal.append(b'\x00\x01')
+        sp = GlideSetpoint(mode=GlideSetpoint.MODE_DOWN, xi_d=-0.4)
+        sp.header.stamp = ns_to_stamp(100_000_000)
+        watch._raw_setpoints.extend([serialize_message(sp), b''])
         assert watch.t_last == 0.0  # the latest is no message: refused, none before it read
         assert sum(watch.refused.values()) == 1
         watch.decode()
         assert watch.t_last == pytest.approx(0.2)  # the latest good one
-        assert sum(watch.refused.values()) == 3, watch.refused  # + the NaN odom, the internal
+        # + the NaN odom, the internal state and the set-point that are no messages
+        assert sum(watch.refused.values()) == 4, watch.refused
         track = watch.track(None)
         np.testing.assert_allclose(track.t, [0.0, 0.1, 0.2])
         depth = x3[X3.position.start + 2] + np.arange(3)
         np.testing.assert_allclose(track.pos_ned[:, 2], depth, atol=1e-12)
         np.testing.assert_allclose(track.m_b, x3[X3.m_b])
         np.testing.assert_allclose(track.r_p, np.tile(x3[X3.r_p], (3, 1)), atol=1e-12)
+        assert list(track.mode) == [0, GlideSetpoint.MODE_DOWN, GlideSetpoint.MODE_DOWN]
+        np.testing.assert_allclose(track.xi_d, [math.nan, -0.4, -0.4])
         assert watch.expected_samples() == 3
         watch.destroy_node()
     finally:

@@ -115,6 +115,19 @@ def internal_state_masses_cdr(data: bytes) -> tuple[int, tuple[float, float, flo
     return stamp, (rx, ry, rz), m_b
 
 
+def setpoint_mode_cdr(data: bytes) -> tuple[int, int, float]:
+    """Stamp (ns), mode and ξ_d (rad) of a serialized glider_msgs/GlideSetpoint, read from its
+    CDR bytes (not checked); ConversionError if ``data`` cannot be one."""
+    try:
+        c = CdrReader(data)
+        stamp, _ = c.header()
+        mode = c.uint8()
+        (xi_d,) = c.float64s(1)
+    except (ValueError, struct.error, UnicodeDecodeError) as exc:
+        raise ConversionError(f'not a serialized glider_msgs/GlideSetpoint: {exc}') from None
+    return stamp, mode, xi_d
+
+
 # ---------------------------------------------------------------- frames
 
 def ned_to_enu(p: Sequence[float]) -> tuple[float, float, float]:

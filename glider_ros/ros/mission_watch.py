@@ -36,6 +36,7 @@ from glider_ros.ros.conversions import (
     internal_state_masses_cdr,
     made_estimate_from_msg,
     odometry_pose_twist_cdr,
+    setpoint_mode_cdr,
     stamp_to_ns,
 )
 from glider_ros.ros.graph import missing
@@ -90,7 +91,8 @@ class MissionWatch(Node):
         self._poses: dict[int, list[float]] = {}  # stamp ns -> X3[:13] of each odom sample
         #: stamp ns -> (r_P m, m_b kg) of each internal_state sample
         self._masses: dict[int, tuple[tuple[float, float, float], float]] = {}
-        self._setpoints: list[GlideSetpoint] = []
+        self._raw_setpoints: list[bytes] = []
+        self._setpoints: list[tuple[int, int, float]] = []  # (stamp ns, mode, ξ_d rad)
         self._statuses: list[GuidanceStatus] = []
         self.status: GuidanceStatus | None = None
         self.halted: str | None = None  # the simulator's reason once it stopped integrating
@@ -114,8 +116,8 @@ class MissionWatch(Node):
         self._status_topic = self.resolve_topic_name('guidance_status')
         self.create_subscription(GuidanceStatus, 'guidance_status', self._on_status,
                                  qos.STATUS)
-        self.create_subscription(GlideSetpoint, 'setpoint', self._on_setpoint,
-                                 qos.SETPOINT)
+        self.create_subscription(GlideSetpoint, 'setpoint', self._raw_setpoints.append,
+                                 qos.SETPOINT, raw=True)
         self.create_subscription(String, 'simulator_halted', self._on_halted, qos.STATUS)
         #: the navigator's depth-averaged current estimates, one per surfacing (in order)
         self.current_estimates: list[CurrentEstimate] = []
@@ -144,9 +146,6 @@ class MissionWatch(Node):
         self.refused[why] = self.refused.get(why, 0) + 1
 
     # ---------------------------------------------------------------- callbacks
-
-    def _on_setpoint(self, msg: GlideSetpoint) -> None:
-        self._setpoints.append(msg)
 
     def _on_nav_current(self, msg: NavCurrent) -> None:
         try:
@@ -255,8 +254,8 @@ class MissionWatch(Node):
         return self._latest_pose
 
     def decode(self) -> None:
-        """Read the samples received so far (from their CDR bytes: deserializing them
-        costs the flight's CPU) into stamp-keyed poses and masses; the flight loop calls it
+        """Read the samples and set-points received so far (from their CDR bytes:
+        deserializing them costs the flight's CPU); the flight loop calls it
         as it goes, so that the track is ready when the mission ends."""
         self._latest()
         for data in self._raw_odom:
@@ -271,8 +270,14 @@ class MissionWatch(Node):
                 self._refuse(f'internal_state: {exc}')
                 continue
             self._masses[stamp] = (r_p, m_b)
+        for data in self._raw_setpoints:
+            try:
+                self._setpoints.append(setpoint_mode_cdr(data))
+            except ConversionError as exc:
+                self._refuse(f'setpoint: {exc}')
         self._raw_odom.clear()
         self._raw_internal.clear()
+        self._raw_setpoints.clear()
 
     @property
     def t_last(self) -> float:

@@ -72,19 +72,22 @@ def track_from_messages(model: str, odometry: Sequence[Odometry],
     poses = {stamp_to_ns(m.header.stamp): pose_twist_from_odometry(m) for m in odometry}
     masses = {stamp_to_ns(m.header.stamp): ((m.r_p.x, m.r_p.y, m.r_p.z), m.m_b)
               for m in internal}
-    return track_from_samples(model, poses, masses, setpoints, statuses, stop, t_end_ns)
+    modes = [(stamp_to_ns(m.header.stamp), m.mode, m.xi_d) for m in setpoints]
+    return track_from_samples(model, poses, masses, modes, statuses, stop, t_end_ns)
 
 
 def track_from_samples(model: str, poses: Mapping[int, Sequence[float]],
                        masses: Mapping[int, tuple[Sequence[float], float]],
-                       setpoints: Sequence[GlideSetpoint], statuses: Sequence[GuidanceStatus],
+                       setpoints: Sequence[tuple[int, int, float]],
+                       statuses: Sequence[GuidanceStatus],
                        stop: OutcomeReason | None = None,
                        t_end_ns: int | None = None) -> MissionTrack:
     """The track of the samples received (one row per odometry stamp up to ``t_end_ns``).
 
     ``poses``: stamp (ns) -> the first 13 elements of X3 (position NED m, quaternion, rates,
     velocity); ``masses``: stamp -> (r_P m, m_b kg) of the internal state of that stamp (NaN
-    where missing). Mode and ξ_d of the latest set-point, mission state and target of the
+    where missing); ``setpoints``: (stamp ns, mode, ξ_d rad) of each set-point. Mode and ξ_d
+    of the latest set-point, mission state and target of the
     latest status, the events by :func:`~glider_ros.model.track.events_from_series` (with the
     kinds the statuses report), the outcome by :func:`mission_outcome` with ``stop`` (why the
     run stopped; None: it completed)."""
@@ -97,9 +100,9 @@ def track_from_samples(model: str, poses: Mapping[int, Sequence[float]],
         inner = masses.get(s)
         if inner is not None:
             r_p[i], m_b[i] = inner
-    sp_ns = [stamp_to_ns(m.header.stamp) for m in setpoints]
-    mode = _latest(t_ns, sp_ns, [m.mode for m in setpoints], GlideMode.HOLD).astype(np.int64)
-    xi_d = _latest(t_ns, sp_ns, [m.xi_d for m in setpoints], math.nan)
+    sp_ns = [sp[0] for sp in setpoints]
+    mode = _latest(t_ns, sp_ns, [sp[1] for sp in setpoints], GlideMode.HOLD).astype(np.int64)
+    xi_d = _latest(t_ns, sp_ns, [sp[2] for sp in setpoints], math.nan)
     st_ns = [stamp_to_ns(m.header.stamp) for m in statuses]
     state = _latest(t_ns, st_ns, [m.mission_state for m in statuses],
                     MissionState.IDLE).astype(np.int64)
