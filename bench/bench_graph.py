@@ -11,7 +11,9 @@ block of figures; beside each factor the load-independent figures: messages reco
 and CPU ms of each node per control period in flight, and the whole run's CPU (runner and
 nodes, start-up included) per period.  Usage: ``python bench/bench_graph.py [--window S]
 [--skip-lockstep] [--scenarios NAME ...] [--modes processes composed] [--skip-extra]
-[--skip-real-time] [--profile DIR]``.
+[--skip-real-time] [--profile DIR]``.  Below each lockstep row: the same run at an earlier
+main (``bench/graph_reference.json``: its commit, the figures and the load they were measured
+at), so that a change is judged against the figures before it.
 """
 
 from __future__ import annotations
@@ -38,6 +40,8 @@ THESIS = ['aligned_3d', 'nonaligned_3d', 'limited_3d', 'switch_2d', 'target_700_
 #: onboard navigation: simulator, navigator, controller, guidance (and the recorder)
 NAV_SCENARIO = 'crosscurrent_short_3d'
 TARGET_RTF = 50.0  # issue 5: at least 50x in lockstep, aim 100x
+#: the figures of an earlier main, printed beside each lockstep row ("before")
+REFERENCE = Path(__file__).with_name('graph_reference.json')
 _TIMER_KEYS = {'n': 'intervals', 'mean': 'mean_s', 'std': 'jitter_std_s', 'min': 'min_s',
                'max': 'max_s'}
 
@@ -48,15 +52,16 @@ def _children_cpu() -> float:
     return use.ru_utime + use.ru_stime
 
 
-def mission(env: dict[str, str], *args: str, scenario: str = SCENARIO) -> tuple[dict, float]:
-    """Run glider-mission --json with ``args``; return its summary and the whole run's wall
-    time (s: start-up, flight, shut-down); the summary gains ``whole_cpu_s``, the CPU s of
-    the whole run (the runner and every node, start-up included)."""
-    logs = Path(tempfile.mkdtemp(prefix='bench-graph-'))
+def mission(env: dict[str, str], runs: str, *args: str,
+            scenario: str = SCENARIO) -> tuple[dict, float]:
+    """Run glider-mission --json with ``args``, its run directory and logs under ``runs``;
+    return its summary and the whole run's wall time (s: start-up, flight, shut-down); the
+    summary gains ``whole_cpu_s``, the CPU s of the whole run (the runner and every node,
+    start-up included)."""
     t0, cpu0 = time.monotonic(), _children_cpu()
     out = subprocess.run([sys.executable, '-m', 'glider_ros.cli.mission', scenario, '--json',
-                          '--logs', str(logs), *args], env=env, capture_output=True,
-                         text=True, timeout=1200)
+                          '--runs', runs, '--logs', str(Path(runs) / 'logs'), *args],
+                         env=env, capture_output=True, text=True, timeout=1200)
     if not out.stdout.strip():
         raise SystemExit(f'glider-mission failed ({out.returncode}):\n{out.stderr}')
     doc = json.loads(out.stdout)
@@ -88,6 +93,15 @@ def timer_stats(bag: Path) -> dict[str, dict[str, float]]:
             if task == 'timer' and 'mean_s' in values:
                 stats[node] = {k: float(values[v]) for k, v in _TIMER_KEYS.items()}
     return stats
+
+
+def reference() -> tuple[str, dict[str, dict[str, float]]]:
+    """The commit of the earlier figures and its rows ('scenario/mode' -> flight, whole,
+    up_down_s, cpu_ms_period, load), none without the file."""
+    if not REFERENCE.is_file():
+        return '', {}
+    doc = json.loads(REFERENCE.read_text())
+    return doc['commit'], doc['runs']
 
 
 def main() -> int:
@@ -122,35 +136,46 @@ def main() -> int:
             print(f"  {'scenario':<20} {'mode':<10} {'sim s':>6} {'flight':>8} {'whole run':>10}"
                   f" {'up+down':>7}  samples  msg/period  CPU ms/period in flight (node), "
                   'whole run CPU ms/period')
+            commit, before = reference()
+            if before:
+                print(f'  (below each row: the same run at {commit}, {REFERENCE.name})')
             runs_of = [(name, mode) for name in args.scenarios for mode in args.modes]
             extra = [] if args.skip_extra else [(NAV_SCENARIO, '4 nodes')]
             for name, mode in [*runs_of, *extra]:
-                runs = tempfile.mkdtemp(prefix='bench-graph-runs-')
                 flags = ('--composed',) if mode == 'composed' else ()
-                doc, whole = mission(env, '--runs', runs, '--no-analyze', *flags,
-                                     scenario=name)
+                with tempfile.TemporaryDirectory(prefix='bench-graph-') as runs:
+                    doc, whole = mission(env, runs, '--no-analyze', *flags, scenario=name)
+                    per_period = messages_per_period(doc)
                 sim = doc['metrics']['sim_time_s']
                 cpu = cpu_per_period(doc)
                 start = whole - doc['wall_time_s']
                 print(f"  {name:<20} {mode:<10} {sim:>6.0f} {doc['real_time_factor']:>7.0f}x "
                       f"{sim / whole:>9.0f}x {start:>7.1f}  {doc['samples']}/"
-                      f"{doc['samples_expected']}  {messages_per_period(doc):>5.1f}  "
+                      f"{doc['samples_expected']}  {per_period:>5.1f}  "
                       + ' '.join(f'{k} {v:.3f}' for k, v in cpu.items())
                       + f" sum {sum(cpu.values()):.3f}, "
                       f"{doc['whole_cpu_s'] / max(doc['samples'], 1) * 1e3:.3f}; "
                       f"load {os.getloadavg()[0]:.1f}", flush=True)
+                ref = before.get(f'{name}/{mode}')
+                if ref is not None:
+                    print(f"  {'':<20} {'before':<10} {'':>6} {ref['flight']:>7.0f}x "
+                          f"{ref['whole']:>9.0f}x {ref['up_down_s']:>7.1f}  "
+                          f"CPU ms/period in flight: sum {ref['cpu_ms_period']:.3f}; "
+                          f"load {ref['load']:.1f}", flush=True)
         if not args.skip_lockstep and not args.skip_extra:
-            doc, _ = mission(env, '--no-record')
+            with tempfile.TemporaryDirectory(prefix='bench-graph-') as runs:
+                doc, _ = mission(env, runs, '--no-record')
             print(f'lockstep {SCENARIO} without the recorder: {doc["real_time_factor"]:.0f}x; '
                   'CPU ' + ', '.join(f'{k} {v:.0%}' for k, v in doc['cpu_fraction'].items()))
         for rtf in () if args.skip_real_time else (1.0, 10.0):
-            runs = tempfile.mkdtemp(prefix='bench-graph-runs-')
-            doc, _ = mission(env, '--real-time', '--rtf', str(rtf), '--runs', runs,
-                             '--no-analyze', '--wall-limit', str(args.window))
+            with tempfile.TemporaryDirectory(prefix='bench-graph-') as runs:
+                doc, _ = mission(env, runs, '--real-time', '--rtf', str(rtf), '--no-analyze',
+                                 '--wall-limit', str(args.window))
+                timers = timer_stats(Path(doc['bag']))
             got = doc['real_time_factor']
             print(f'real time x{rtf:g}: achieved {got:.3f}x ({(got / rtf - 1) * 100:+.2f} % of '
                   f'the request) over {doc["wall_time_s"]:.1f} s wall')
-            for node, st in timer_stats(Path(doc['bag'])).items():
+            for node, st in timers.items():
                 want = nominal[node] / rtf
                 dev = max(abs(st['max'] - want), abs(st['min'] - want))
                 print(f'  {node:<10} timer {want * 1e3:7.2f} ms: mean {st["mean"] * 1e3:7.3f} ms,'
