@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 import pytest
@@ -44,10 +45,10 @@ def test_stamp_round_trip() -> None:
     assert (STAMP.sec, STAMP.nanosec) == (1234, 567_890_123)
 
 
-def test_header_stamp_and_odometry_from_the_serialized_message() -> None:
+def test_odometry_from_the_serialized_message() -> None:
     """The stamp and the 13 elements of X3 read from the CDR bytes are the deserialized
     message's, whatever the frame names' lengths (the alignment after them); what cannot be
-    a (little-endian) message with a header is refused."""
+    a (little-endian) Odometry is refused, and a non-finite one when asked."""
     rng = np.random.default_rng(3)
     for n, t_ns in enumerate((0, 100_000_000, 2_458_123_456_789, 2**31 * 1_000_000_000 - 1)):
         x3 = rng.normal(size=14)
@@ -56,7 +57,6 @@ def test_header_stamp_and_odometry_from_the_serialized_message() -> None:
         odom.pose.covariance[:] = rng.normal(size=36)
         odom.twist.covariance[:] = rng.normal(size=36)
         data = serialize_message(odom)
-        assert c.header_stamp_ns(data) == t_ns
         stamp, pose_twist = c.odometry_pose_twist_cdr(data)
         assert stamp == t_ns
         assert pose_twist == c.pose_twist_from_odometry(deserialize_message(data, Odometry))
@@ -64,9 +64,42 @@ def test_header_stamp_and_odometry_from_the_serialized_message() -> None:
     for bad in (b'', b'\x00\x01\x00\x00', big_endian, data[:40]):
         with pytest.raises(c.ConversionError):
             c.odometry_pose_twist_cdr(bad)
-    for bad in (b'', b'\x00\x01\x00\x00', big_endian):
-        with pytest.raises(c.ConversionError):
-            c.header_stamp_ns(bad)
+    odom.pose.pose.orientation.w = math.inf
+    data = serialize_message(odom)
+    assert c.odometry_pose_twist_cdr(data)[1][6] == math.inf  # q3 = (w - z) / sqrt 2
+    with pytest.raises(c.ConversionError, match='odometry is not finite'):
+        c.odometry_pose_twist_cdr(data, finite=True)
+
+
+def _cdr_bad(data: bytes) -> list[bytes]:
+    """What cannot be the message of ``data``: empty, big-endian, cut short."""
+    return [b'', b'\x00\x01\x00\x00', b'\x00\x00' + data[2:], data[:len(data) // 2]]
+
+
+def _internal(x3: Sequence[float], frame: str = c.BODY_FRD_FRAME) -> c.InternalSample:
+    msg = c.internal_state_from_state(x3, VEH, 0.01, STAMP)
+    msg.header.frame_id = frame
+    stamp, sample = c.internal_state_cdr(serialize_message(msg))
+    assert stamp == c.stamp_to_ns(STAMP)
+    return sample
+
+
+def test_internal_state_command_setpoint_from_the_serialized_message() -> None:
+    """The controller's internal_state and set-point and the simulator's command read from
+    their CDR bytes are the messages' fields; what cannot be one is refused."""
+    x3 = _random_state()
+    msg = c.internal_state_from_state(x3, VEH, 0.01, STAMP)
+    sample = _internal(x3)
+    assert sample == (msg.header.frame_id, (msg.r_p.x, msg.r_p.y, msg.r_p.z),
+                      (msg.r_p_dot.x, msg.r_p_dot.y, msg.r_p_dot.z), msg.m_b)
+    sp = Setpoint(GlideMode.TURN, -0.52, (0.01, 0.002, 0.04), 0.4, 1.2, True, 0.02)
+    cmd = c.command_to_msg((0.1, -0.2, 0.3), -0.004, STAMP)
+    for data, read in [(serialize_message(msg), c.internal_state_cdr),
+                       (serialize_message(c.setpoint_to_msg(sp, STAMP)), c.setpoint_from_cdr),
+                       (serialize_message(cmd), c.command_from_cdr)]:
+        for bad in _cdr_bad(data):
+            with pytest.raises(c.ConversionError, match='not a serialized'):
+                read(bad)
 
 
 def test_heading_north_is_enu_yaw_90() -> None:
@@ -110,7 +143,7 @@ def test_state_round_trip(seed: int) -> None:
     internal = c.internal_state_from_state(x3, VEH, 0.01, STAMP)
     assert internal.header.frame_id == 'base_link_frd'
     assert math.isclose(internal.m_0, VEH.m_h + VEH.m_bar + x3[19] - VEH.m, abs_tol=1e-15)
-    back = c.state_from_messages(odom, internal, VEH)
+    back = c.state_from_messages(odom, _internal(x3), VEH)
     np.testing.assert_allclose(back, x3, rtol=1e-14, atol=1e-15)
 
 
@@ -118,14 +151,14 @@ def test_planar_round_trip() -> None:
     x2 = (12.0, 34.0, -0.5, 0.01, 0.3, 0.02, 0.02, 0.04, 0.7, 0.05, 1.3)
     x3 = state3d_from_planar(x2)
     odom = c.odometry_from_state(x3, STAMP, 'odom', 'base_link')
-    internal = c.internal_state_from_state(x3, VEH, 0.0, STAMP)
-    back = planar_from_state3d(c.state_from_messages(odom, internal, VEH))
+    back = planar_from_state3d(c.state_from_messages(odom, _internal(x3), VEH))
     np.testing.assert_allclose(back, x2, rtol=1e-14, atol=1e-15)
 
 
 def test_command_round_trip() -> None:
     msg = c.command_to_msg((0.1, -0.2, 0.3), -0.004, STAMP)
-    assert c.command_from_msg(msg) == ((0.1, -0.2, 0.3), -0.004)
+    assert c.command_from_cdr(serialize_message(msg)) == (c.stamp_to_ns(STAMP),
+                                                          (0.1, -0.2, 0.3), -0.004)
     planar = c.command_to_msg((0.1, 0.3), 0.0, STAMP)
     assert (planar.u.x, planar.u.y, planar.u.z) == (0.1, 0.0, 0.3)
     with pytest.raises(c.ConversionError, match='not finite'):
@@ -134,19 +167,21 @@ def test_command_round_trip() -> None:
 
 def test_setpoint_round_trip() -> None:
     sp = Setpoint(GlideMode.TURN, -0.52, (0.01, 0.002, 0.04), 0.4, 1.2, True, 0.02)
-    assert c.setpoint_from_msg(c.setpoint_to_msg(sp, STAMP)) == sp
+    for held in (sp, Setpoint(GlideMode.UP, 0.4, (0.02, 0.0, 0.03), 0.2)):
+        assert c.setpoint_from_cdr(serialize_message(c.setpoint_to_msg(held, STAMP))) == (
+            c.stamp_to_ns(STAMP), held)
     bad = c.setpoint_to_msg(sp, STAMP)
     bad.mode = 9
     with pytest.raises(c.ConversionError, match='mode 9'):
-        c.setpoint_from_msg(bad)
+        c.setpoint_from_cdr(serialize_message(bad))
     inf = GlideSetpoint(mode=1, xi_d=math.inf)
     inf.header.frame_id = c.BODY_FRD_FRAME
     with pytest.raises(c.ConversionError, match='not finite'):
-        c.setpoint_from_msg(inf)
+        c.setpoint_from_cdr(serialize_message(inf))
     bad = c.setpoint_to_msg(sp, STAMP)
     bad.header.frame_id = 'base_link'
     with pytest.raises(c.ConversionError, match="set-point in frame 'base_link', expected"):
-        c.setpoint_from_msg(bad)
+        c.setpoint_from_cdr(serialize_message(bad))
 
 
 @pytest.mark.parametrize('u, u4', [((math.nan, 0.0, 0.0), 0.0), ((0.0, 0.0, 0.0), math.inf),
@@ -156,20 +191,18 @@ def test_command_refused_not_finite(u: tuple[float, float, float], u4: float) ->
     msg.u.x, msg.u.y, msg.u.z = u
     msg.u4 = u4
     with pytest.raises(c.ConversionError, match='actuator command is not finite'):
-        c.command_from_msg(msg)
+        c.command_from_cdr(serialize_message(msg))
 
 
 def test_command_and_internal_state_frames() -> None:
     msg = c.command_to_msg((0.1, 0.0, 0.0), 0.0, STAMP)
     msg.header.frame_id = ''
     with pytest.raises(c.ConversionError, match="actuator command in frame ''"):
-        c.command_from_msg(msg)
+        c.command_from_cdr(serialize_message(msg))
     x3 = state3d_from_planar((12.0, 34.0, -0.5, 0.01, 0.3, 0.02, 0.02, 0.04, 0.7, 0.05, 1.3))
     odom = c.odometry_from_state(x3, STAMP, 'odom', 'base_link')
-    internal = c.internal_state_from_state(x3, VEH, 0.0, STAMP)
-    internal.header.frame_id = 'base_link'
     with pytest.raises(c.ConversionError, match="internal state in frame 'base_link'"):
-        c.state_from_messages(odom, internal, VEH)
+        c.state_from_messages(odom, _internal(x3, 'base_link'), VEH)
 
 
 def _target(frame: str, x: float, y: float, z: float) -> PointStamped:

@@ -41,11 +41,13 @@ from glider_ros.model.simulate import build_mission
 from glider_ros.ros import qos
 from glider_ros.ros.conversions import (
     ConversionError,
+    InternalSample,
     command_to_msg,
+    internal_state_cdr,
     ns_to_stamp,
     odometry_pose_twist_cdr,
     pose_twist_from_odometry,
-    setpoint_from_msg,
+    setpoint_from_cdr,
     stamp_to_ns,
     state_from_messages,
 )
@@ -74,16 +76,16 @@ class ControllerNode(GliderNode):
         inputs = ('odom', 'internal_state') + (('nav/odom',) if self.on_estimate else ())
         self.inputs = InputWatch(inputs, self.timeouts.stale_timeout)
         self._odom: list[float] | None = None  # odom's 13 elements of X3 (taken raw)
-        self._internal: InternalState | None = None
+        self._internal: InternalSample | None = None
         self._nav: Odometry | None = None
         # latest complete sample: odom, internal_state and (on the estimate) nav/odom
-        self._sample: tuple[list[float], InternalState, Odometry | None] | None = None
+        self._sample: tuple[list[float], InternalSample, Odometry | None] | None = None
         self._cmd = ActuatorCommand()
         self.pub = self.create_publisher(ActuatorCommand, 'actuator_cmd', qos.COMMAND)
-        # raw: read from its CDR bytes, not deserialized (conversions.odometry_pose_twist_cdr)
+        # raw: read from their CDR bytes, not deserialized (conversions.*_cdr)
         self.subscribe(Odometry, 'odom', self._on_odom, qos.STATE, raw=True)
-        self.subscribe(InternalState, 'internal_state', self._on_internal, qos.STATE)
-        self.subscribe(GlideSetpoint, 'setpoint', self._on_setpoint, qos.SETPOINT)
+        self.subscribe(InternalState, 'internal_state', self._on_internal, qos.STATE, raw=True)
+        self.subscribe(GlideSetpoint, 'setpoint', self._on_setpoint, qos.SETPOINT, raw=True)
         if self.on_estimate:
             self.subscribe(Odometry, 'nav/odom', self._on_nav, qos.STATE)
         if not self.lockstep:
@@ -106,11 +108,10 @@ class ControllerNode(GliderNode):
         self._keep(t_ns)
         self._answer(answer)
 
-    def _on_internal(self, msg: InternalState) -> None:
+    def _on_internal(self, data: bytes) -> None:
+        t_ns, self._internal = internal_state_cdr(data)
         now = time.monotonic()
         self.inputs.seen('internal_state', now)
-        self._internal = msg
-        t_ns = stamp_to_ns(msg.header.stamp)
         answer = self.pairing.internal(t_ns, now)
         self._keep(t_ns)
         self._answer(answer)
@@ -131,13 +132,13 @@ class ControllerNode(GliderNode):
                 self._internal is not None) and (self._nav is not None or not self.on_estimate):
             self._sample = (self._odom, self._internal, self._nav)
 
-    def _on_setpoint(self, msg: GlideSetpoint) -> None:
-        setpoint = setpoint_from_msg(msg)  # a ConversionError refuses it (inputs.py)
+    def _on_setpoint(self, data: bytes) -> None:
+        stamp, setpoint = setpoint_from_cdr(data)  # a ConversionError refuses it (inputs.py)
         if setpoint != self.setpoint:
-            self.get_logger().debug(f'set-point at t = {stamp_to_ns(msg.header.stamp) / 1e9:.1f}'
-                                    f' s: {setpoint_text(setpoint)}')
+            self.get_logger().debug(f'set-point at t = {stamp / 1e9:.1f} s: '
+                                    f'{setpoint_text(setpoint)}')
         self.setpoint = setpoint
-        back, t_ns = self.pairing.setpoint(stamp_to_ns(msg.header.stamp), time.monotonic())
+        back, t_ns = self.pairing.setpoint(stamp, time.monotonic())
         if back:
             self.get_logger().info('guidance back: following its set-points again')
             self.diagnostics.publish()

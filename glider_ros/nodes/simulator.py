@@ -86,7 +86,7 @@ from glider_ros.ros import qos
 from glider_ros.ros.clock_owner import CLAIM_TOPIC, ClockClaim, Verdict, clock_verdict
 from glider_ros.ros.conversions import (
     battery_to_msg,
-    command_from_msg,
+    command_from_cdr,
     ctd_to_msg,
     fix_to_msg,
     imu_to_msg,
@@ -95,8 +95,7 @@ from glider_ros.ros.conversions import (
     ns_to_stamp,
     odometry_from_state,
     pressure_to_msg,
-    setpoint_from_msg,
-    stamp_to_ns,
+    setpoint_from_cdr,
     water_current_to_msg,
 )
 from glider_ros.ros.diagnostics import actuator_status
@@ -201,10 +200,11 @@ class SimulatorNode(GliderNode):
         self.diagnostics.add('actuators', lambda: actuator_status(
             self.gate.state == SimState.LOCKED, self.gate.state == SimState.HALTED,
             self.gate.active))
-        self.subscribe(ActuatorCommand, 'actuator_cmd', self._on_command, qos.COMMAND)
+        # raw: read from their CDR bytes, not deserialized (conversions.*_cdr)
+        self.subscribe(ActuatorCommand, 'actuator_cmd', self._on_command, qos.COMMAND, raw=True)
         self.subscribe(GuidanceStatus, 'guidance_status', self._on_status, qos.STATUS)
         if loop.surface is not None:
-            self.subscribe(GlideSetpoint, 'setpoint', self._on_setpoint, qos.SETPOINT)
+            self.subscribe(GlideSetpoint, 'setpoint', self._on_setpoint, qos.SETPOINT, raw=True)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         if rtf > 0.0:
             self.stats = TimerStats('step timer')
@@ -422,9 +422,9 @@ class SimulatorNode(GliderNode):
 
     # ------------------------------------------------------------------ callbacks
 
-    def _on_command(self, msg: ActuatorCommand) -> None:
-        u, u4 = command_from_msg(msg)
-        k = round(stamp_to_ns(msg.header.stamp) / self.period_ns)
+    def _on_command(self, data: bytes) -> None:
+        t_ns, u, u4 = command_from_cdr(data)
+        k = round(t_ns / self.period_ns)
         now = time.monotonic()
         if (self.loop.surface is not None and self.lockstep and k % self.every == 0
                 and self._sp_k < k and self.gate.active):
@@ -439,9 +439,9 @@ class SimulatorNode(GliderNode):
             self._held = None
             self._do(self.gate.command(k, (u, u4), time.monotonic()))
 
-    def _on_setpoint(self, msg: GlideSetpoint) -> None:
-        sp = setpoint_from_msg(msg)
-        k = round(stamp_to_ns(msg.header.stamp) / self.period_ns)
+    def _on_setpoint(self, data: bytes) -> None:
+        t_ns, sp = setpoint_from_cdr(data)
+        k = round(t_ns / self.period_ns)
         if k >= self._sp_k:
             self._sp_k, self.loop.setpoint = k, sp
         if self._held is not None and self._held[0] <= self._sp_k:

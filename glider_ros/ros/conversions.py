@@ -11,9 +11,11 @@ Every function here is pure (no node, no graph) and refuses non-finite numbers w
 
 from __future__ import annotations
 
+import contextlib
 import math
 import struct
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from typing import NamedTuple
 
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PointStamped, Vector3Stamped
@@ -74,13 +76,15 @@ def stamp_to_ns(stamp: Time) -> int:
     return stamp.sec * 1_000_000_000 + stamp.nanosec
 
 
-def header_stamp_ns(data: bytes) -> int:
-    """Stamp (integer ns) of a serialized message whose first field is a std_msgs/Header,
-    without deserializing it. ConversionError if ``data`` cannot be one."""
+@contextlib.contextmanager
+def _cdr(what: str) -> Iterator[None]:
+    """Reading a serialized ``what``: what cannot be one raises ConversionError."""
     try:
-        return CdrReader(data).stamp()
-    except (ValueError, struct.error) as exc:
-        raise ConversionError(f'not a CDR message with a header: {exc}') from None
+        yield
+    except (ValueError, struct.error, UnicodeDecodeError, IndexError) as exc:
+        if isinstance(exc, ConversionError):
+            raise
+        raise ConversionError(f'not a serialized {what}: {exc}') from None
 
 
 def odometry_pose_twist_cdr(data: bytes, finite: bool = False) -> tuple[int, list[float]]:
@@ -88,15 +92,13 @@ def odometry_pose_twist_cdr(data: bytes, finite: bool = False) -> tuple[int, lis
     finite only with ``finite``) of a serialized nav_msgs/Odometry, read from its CDR bytes:
     a fifth of the cost of deserializing it (its two 36-element covariances are passed
     over).  ConversionError if ``data`` cannot be one (or, with ``finite``, is not finite)."""
-    try:
+    with _cdr('nav_msgs/Odometry'):
         c = CdrReader(data)
         stamp, _ = c.header()
         c.string()  # child_frame_id
         px, py, pz, qx, qy, qz, qw = c.float64s(7)
         c.skip_float64s(36)
         vx, vy, vz, wx, wy, wz = c.float64s(6)
-    except (ValueError, struct.error, UnicodeDecodeError) as exc:
-        raise ConversionError(f'not a serialized nav_msgs/Odometry: {exc}') from None
     out = _pose_twist((px, py, pz), (qx, qy, qz, qw), (wx, wy, wz), (vx, vy, vz))
     if finite:
         _finite(out, 'odometry')
@@ -233,22 +235,41 @@ def internal_state_from_state(x3: Sequence[float], veh: Vehicle, m_b_dot: float,
     return out
 
 
-def state_from_messages(odom: Odometry | list[float], internal: InternalState,
+class InternalSample(NamedTuple):
+    """What the controller reads of a glider_msgs/InternalState (body FRD, not checked)."""
+
+    frame_id: str
+    r_p: tuple[float, float, float]      # m
+    r_p_dot: tuple[float, float, float]  # m/s
+    m_b: float                           # kg
+
+
+def internal_state_cdr(data: bytes) -> tuple[int, InternalSample]:
+    """Stamp (ns) and :class:`InternalSample` of a serialized glider_msgs/InternalState, read
+    from its CDR bytes (deserializing it costs ten times as much); ConversionError if
+    ``data`` cannot be one."""
+    with _cdr('glider_msgs/InternalState'):
+        c = CdrReader(data)
+        stamp, frame = c.header()
+        r_p, r_p_dot, (m_b,) = c.float64s(3), c.float64s(3), c.float64s(1)
+    return stamp, InternalSample(frame, r_p, r_p_dot, m_b)
+
+
+def state_from_messages(odom: Odometry | list[float], internal: InternalSample,
                         veh: Vehicle) -> list[float]:
     """nav_msgs/Odometry (or its 13 elements, :func:`odometry_pose_twist_cdr`) +
-    glider_msgs/InternalState -> 3D state X3 (NED/FRD).
+    glider_msgs/InternalState (:func:`internal_state_cdr`) -> 3D state X3 (NED/FRD).
 
     P_P = m-bar (v + Omega x r_P + r_P_dot) (thesis eq. 2.7).
     """
-    _frame(internal.header.frame_id, BODY_FRD_FRAME, 'internal state')
+    _frame(internal.frame_id, BODY_FRD_FRAME, 'internal state')
     if isinstance(odom, Odometry):
         x3 = pose_twist_from_odometry(odom)
     else:
         x3 = list(odom)
         _finite(x3, 'odometry')
-    r, rd = internal.r_p, internal.r_p_dot
-    r_p = (r.x, r.y, r.z)
-    tail = [*r_p, *momentum_from_rate(x3[X3.velocity], x3[X3.rates], r_p, (rd.x, rd.y, rd.z),
+    r_p = internal.r_p
+    tail = [*r_p, *momentum_from_rate(x3[X3.velocity], x3[X3.rates], r_p, internal.r_p_dot,
                                       veh.m_bar),
             internal.m_b]
     _finite(tail, 'internal state')
@@ -274,15 +295,20 @@ def command_to_msg(u: Sequence[float], u4: float, stamp: Time,
     return out
 
 
-def command_from_msg(msg: ActuatorCommand) -> tuple[tuple[float, float, float], float]:
-    """glider_msgs/ActuatorCommand -> ((u1, u2, u3) N body FRD, u4 kg/s).
+def command_from_cdr(data: bytes) -> tuple[int, tuple[float, float, float], float]:
+    """Serialized glider_msgs/ActuatorCommand -> (stamp ns, (u1, u2, u3) N body FRD, u4
+    kg/s), read from its CDR bytes.
 
-    Refuses a non-finite value or a frame id other than ``base_link_frd``.
+    Refuses what cannot be one, a non-finite value or a frame id other than
+    ``base_link_frd``.
     """
-    _frame(msg.header.frame_id, BODY_FRD_FRAME, 'actuator command')
-    u = (msg.u.x, msg.u.y, msg.u.z)
-    _finite((*u, msg.u4), 'actuator command')
-    return u, msg.u4
+    with _cdr('glider_msgs/ActuatorCommand'):
+        c = CdrReader(data)
+        stamp, frame = c.header()
+        u, (u4,) = c.float64s(3), c.float64s(1)
+    _frame(frame, BODY_FRD_FRAME, 'actuator command')
+    _finite((*u, u4), 'actuator command')
+    return stamp, u, u4
 
 
 def setpoint_to_msg(sp: Setpoint, stamp: Time,
@@ -302,20 +328,27 @@ def setpoint_to_msg(sp: Setpoint, stamp: Time,
     return out
 
 
-def setpoint_from_msg(msg: GlideSetpoint) -> Setpoint:
-    """glider_msgs/GlideSetpoint -> model Setpoint.
+def setpoint_from_cdr(data: bytes) -> tuple[int, Setpoint]:
+    """Serialized glider_msgs/GlideSetpoint -> (stamp ns, model Setpoint), read from its CDR
+    bytes.
 
-    Refuses an unknown mode, a non-finite value or a frame id other than ``base_link_frd``.
+    Refuses what cannot be one, an unknown mode, a non-finite value or a frame id other than
+    ``base_link_frd``.
     """
-    _frame(msg.header.frame_id, BODY_FRD_FRAME, 'set-point')
+    with _cdr('glider_msgs/GlideSetpoint'):
+        c = CdrReader(data)
+        stamp, frame = c.header()
+        number = c.uint8()
+        xi_d, r1, r2, r3, m_b_d, psi_d = c.float64s(6)
+        hold, (gain,) = c.uint8(), c.float64s(1)
+    _frame(frame, BODY_FRD_FRAME, 'set-point')
     try:
-        mode = GlideMode(msg.mode)
+        mode = GlideMode(number)
     except ValueError:
-        raise ConversionError(f'set-point mode {msg.mode} is not a GlideMode') from None
-    r = (msg.r_p_d.x, msg.r_p_d.y, msg.r_p_d.z)
-    _finite((msg.xi_d, *r, msg.m_b_d, msg.psi_d, msg.heading_gain), 'set-point')
-    return Setpoint(mode=mode, xi_d=msg.xi_d, r_p_d=r, m_b_d=msg.m_b_d, psi_d=msg.psi_d,
-                    hold_heading=msg.hold_heading, heading_gain=msg.heading_gain)
+        raise ConversionError(f'set-point mode {number} is not a GlideMode') from None
+    _finite((xi_d, r1, r2, r3, m_b_d, psi_d, gain), 'set-point')
+    return stamp, Setpoint(mode=mode, xi_d=xi_d, r_p_d=(r1, r2, r3), m_b_d=m_b_d, psi_d=psi_d,
+                           hold_heading=bool(hold), heading_gain=gain)
 
 
 def mission_state_from_msg(state: int) -> MissionState:
