@@ -105,28 +105,14 @@ def odometry_pose_twist_cdr(data: bytes, finite: bool = False) -> tuple[int, lis
     return stamp, out
 
 
-def internal_state_masses_cdr(data: bytes) -> tuple[int, tuple[float, float, float], float]:
-    """Stamp (ns), r_P (m, body FRD) and m_b (kg) of a serialized glider_msgs/InternalState,
-    read from its CDR bytes (not checked finite); ConversionError if ``data`` cannot be one."""
-    try:
-        c = CdrReader(data)
-        stamp, _ = c.header()
-        rx, ry, rz, _, _, _, m_b = c.float64s(7)
-    except (ValueError, struct.error, UnicodeDecodeError) as exc:
-        raise ConversionError(f'not a serialized glider_msgs/InternalState: {exc}') from None
-    return stamp, (rx, ry, rz), m_b
-
-
 def setpoint_mode_cdr(data: bytes) -> tuple[int, int, float]:
     """Stamp (ns), mode and ξ_d (rad) of a serialized glider_msgs/GlideSetpoint, read from its
     CDR bytes (not checked); ConversionError if ``data`` cannot be one."""
-    try:
+    with _cdr('glider_msgs/GlideSetpoint'):
         c = CdrReader(data)
         stamp, _ = c.header()
         mode = c.uint8()
         (xi_d,) = c.float64s(1)
-    except (ValueError, struct.error, UnicodeDecodeError) as exc:
-        raise ConversionError(f'not a serialized glider_msgs/GlideSetpoint: {exc}') from None
     return stamp, mode, xi_d
 
 

@@ -33,7 +33,7 @@ from glider_ros.model.track import MissionTrack
 from glider_ros.ros import diagnostics, qos
 from glider_ros.ros.conversions import (
     ConversionError,
-    internal_state_masses_cdr,
+    internal_state_cdr,
     made_estimate_from_msg,
     odometry_pose_twist_cdr,
     setpoint_mode_cdr,
@@ -265,11 +265,11 @@ class MissionWatch(Node):
                 self._latest_pose = sample  # in arrival order: the latest good one
         for data in self._raw_internal:
             try:
-                stamp, r_p, m_b = internal_state_masses_cdr(data)
+                stamp, internal = internal_state_cdr(data)
             except ConversionError as exc:
                 self._refuse(f'internal_state: {exc}')
                 continue
-            self._masses[stamp] = (r_p, m_b)
+            self._masses[stamp] = (internal.r_p, internal.m_b)
         for data in self._raw_setpoints:
             try:
                 self._setpoints.append(setpoint_mode_cdr(data))
