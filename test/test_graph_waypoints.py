@@ -22,17 +22,21 @@ from glider_msgs.action import FollowWaypoints
 from glider_msgs.msg import GuidanceStatus
 from glider_msgs.srv import SetTarget
 from nav_msgs.msg import Odometry
+from nav_msgs.msg import Path as Path_
 from rclpy.action import ActionClient
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.serialization import deserialize_message
 
+from glider_ros.bag.reader import read_topics
+from glider_ros.cli.analyze import main as analyze_main
 from glider_ros.model.mission import apply_mission, load_mission
 from glider_ros.model.outcome import Outcome, OutcomeReason
 from glider_ros.model.scenario import load_scenario
 from glider_ros.model.simulate import build_mission
 from glider_ros.ros import qos
-from glider_ros.ros.graph import Graph, missing, node_command
+from glider_ros.ros.graph import Graph, executable, missing, node_command
 
 REPO = Path(__file__).resolve().parent.parent
 MISSION = [sys.executable, '-m', 'glider_ros.cli.mission']
@@ -313,3 +317,49 @@ def test_mission_runner_refuses_bad_mission_one_line(tmp_path: Path) -> None:
         out = subprocess.run([*MISSION, *argv, '--no-record'], capture_output=True, text=True,
                              timeout=60)
         assert out.returncode == 2 and out.stderr.count('\n') == 1 and why in out.stderr, out
+
+
+def test_hand_started_waypoint_mission_bag_has_its_waypoints(
+        graph: Graph, tester: ActionTester, ros_env: dict[str, str], tmp_path: Path) -> None:
+    """Nodes started by hand with a recorder of their own, the mission from glider-target
+    --waypoints --wait, then glider-analyze BAG: the per-waypoint figures from the plan the
+    guidance published on mission_legs (before, no waypoints at all: they reached the
+    analysis only in glider-mission's custom_data), the plan on mission_path in odom ENU."""
+    sc = load_scenario('aligned_3d')
+    for name in ('simulator', 'controller', 'guidance'):
+        extra = ('real_time_factor:=0.0',) if name == 'simulator' else ()
+        graph.start(name, node_command(name, sc, '/glider', True, 0.0, extra))
+    bag = tmp_path / 'bag'
+    graph.start('recorder', [*executable('recorder'), str(bag), '--ros-args',
+                             '-r', '__ns:=/glider'])
+
+    def recorded(topic: str) -> bool:
+        return any(i.node_name == 'recorder'
+                   for i in tester.node.get_subscriptions_info_by_topic(topic))
+
+    graph.wait_until(lambda: not missing(tester.node, '/glider') and tester.action.
+                     server_is_ready() and all(recorded(f'/glider/{t}') for t in (
+                         'odom', 'guidance_status', 'setpoint', 'mission_legs')),
+                     UP_S, 'the graph and its recorder',
+                     lambda t: tester.executor.spin_once(timeout_sec=t))
+    mission = tmp_path / 'two.yaml'
+    mission.write_text('mission:\n  name: two\n  arrival_radius: 25.0\n'
+                       '  dive_band: {d_min: 2.0, d_max: 15.0}\n  waypoints:\n'
+                       '    - {north: 90.0, east: 20.0, name: A}\n'
+                       '    - {north: 90.0, east: 90.0, name: B}\n')
+    out = subprocess.run([*TARGET, '--waypoints', str(mission), '--wait'], env=ros_env,
+                         capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out
+    codes = graph.stop()
+    assert codes['recorder'] == 0, codes
+    analysis = tmp_path / 'analysis'
+    assert analyze_main([str(bag), '--out', str(analysis)]) == 0
+    rows = json.loads((analysis / 'metrics.json').read_text())['waypoints']
+    assert [r['name'] for r in rows] == ['A', 'B'], rows
+    assert all(r['within_radius'] and r['reached_time_s'] is not None for r in rows), rows
+    assert [r['arrival_radius_m'] for r in rows] == [25.0, 25.0]
+    assert (analysis / 'waypoints.png').is_file()
+    path = read_topics(bag, ['/glider/mission_path'])['/glider/mission_path'].data
+    poses = deserialize_message(path[-1], Path_).poses
+    assert [(p.pose.position.x, p.pose.position.y) for p in poses] == [(20.0, 90.0),
+                                                                       (90.0, 90.0)]

@@ -13,7 +13,9 @@ endurance: :mod:`glider_ros.model.energy`) with the figures the bag's ``custom_d
 carries (:func:`energy_custom_data`; a bag without them: the defaults, said in
 ``energy.energy_figures``); with the navigator's topics (``nav/odom``, ``nav/current``,
 ``gps/fix``) the navigation metrics of the headless loop and the estimate's error
-(:func:`navigation_metrics`). The metrics are the mission's: the samples up to its first
+(:func:`navigation_metrics`); a waypoint mission's per-waypoint figures, its legs from the
+``custom_data`` ``waypoints`` or else the guidance's last ``mission_legs`` message. The
+metrics are the mission's: the samples up to its first
 COMPLETE status (:meth:`MissionSeries.until`), as headless, though the graph steps a few
 periods more before the simulator hears of the end. The target is the last one the guidance
 status reported. A bag that ends before the guidance reported COMPLETE has the outcome the
@@ -74,6 +76,7 @@ GOAL_STATUS = 'action_msgs/msg/GoalStatusArray'
 GOAL_STATUS_NAMES = {0: 'unknown', 1: 'accepted', 2: 'executing', 3: 'canceling',
                      4: 'succeeded', 5: 'canceled', 6: 'aborted'}
 CTD = 'glider_msgs/msg/Ctd'
+STRING = 'std_msgs/msg/String'
 MODE_NAMES = {int(m): m.name for m in GlideMode}
 STATE_NAMES = {int(s): s.name for s in MissionState}
 _DIVE_MODES = (GlideMode.DOWN, GlideMode.TURN)  # the line-of-sight turn glides down
@@ -115,6 +118,10 @@ class MissionSeries:
     #: whose statuses carry no events field
     status_events: list[tuple[float, str]] | None = None
     custom_data: dict[str, str] = field(default_factory=dict)
+    #: the legs of the waypoint mission flown, one pass (waypoint_metrics.legs_to_text):
+    #: custom_data ``waypoints`` (glider-mission's), else the last ``mission_legs`` message
+    #: (the guidance's plan, any recorder's bag); None: not a waypoint mission
+    waypoints: str | None = None
     #: the true water velocity at the glider (north, east m/s; topic water_current), if any
     t_current: Array = field(default_factory=lambda: np.zeros(0))
     current_ne: Array = field(default_factory=lambda: np.zeros((0, 2)))
@@ -350,6 +357,7 @@ def load_series(bag: str | os.PathLike[str]) -> MissionSeries:
     battery_topic = min((n for n, rec in topics.items() if rec.type == BATTERY_STATE
                          and n.endswith('/battery')), default=None)
     ctd_topic = min((n for n, rec in topics.items() if rec.type == CTD), default=None)
+    legs_topic = _topic(topics, STRING, '/mission_legs')
     feedback_topic = _topic(topics, FEEDBACK, '/follow_waypoints/_action/feedback')
     goal_topic = _topic(topics, GOAL_STATUS, '/follow_waypoints/_action/status')
     nav_topics = (_topic(topics, ODOMETRY, '/nav/odom'),
@@ -357,13 +365,19 @@ def load_series(bag: str | os.PathLike[str]) -> MissionSeries:
                   _topic(topics, NAV_SAT_FIX, '/gps/fix'))
     raw = reader.read_topics(bag, [n for n in (*chosen.values(), current_topic,
                                                battery_topic, ctd_topic, *nav_topics,
-                                               feedback_topic, goal_topic)
+                                               feedback_topic, goal_topic, legs_topic)
                                    if n is not None])
     nav_odom, nav_current, fixes = (raw.get(n or '', reader.TopicData()) for n in nav_topics)
     nav_rows = [_read_nav_odometry(d) for d in nav_odom.data]
     est_rows = [_read_current_estimate(d) for d in nav_current.data]
     fix_rows = [_read_fix(d) for d in fixes.data]
     custom = reader.summary(bag).custom_data
+    waypoints = custom.get('waypoints')
+    plans = raw.get(legs_topic or '', reader.TopicData())
+    if waypoints is None and plans.data:  # the guidance's plan: the last one recorded
+        plans.sort()
+        last = reader.CdrReader(plans.data[-1]).string()
+        waypoints = last if last != '[]' else None
     got = {kind: raw.get(name or '', reader.TopicData()) for kind, name in chosen.items()}
     odom, internal, setpoints, status = (got[k] for k in (ODOMETRY, INTERNAL_STATE, SETPOINT,
                                                           STATUS))
@@ -452,7 +466,7 @@ def load_series(bag: str | os.PathLike[str]) -> MissionSeries:
         outcome=outcome, outcome_reason=reason, miss_distance=float(miss),
         t_complete=None if t_complete is None else float(t_complete),
         target_ned=target, status_target=status_target, status_events=reported,
-        custom_data=custom, t_current=rel(times(cur_rows, water)),
+        custom_data=custom, waypoints=waypoints, t_current=rel(times(cur_rows, water)),
         current_ne=np.asarray([r[1] for r in cur_rows], dtype=float).reshape(-1, 2),
         t_nav=rel(times(nav_rows, nav_odom)),
         nav_pos_ned=nav[:, [1, 0, 2]] * (1.0, 1.0, -1.0), nav_sigma=np.sqrt(nav[:, 3]),
@@ -542,7 +556,7 @@ def series_track(s: MissionSeries) -> MissionTrack:
         r_p[same], m_b[same] = s.r_p[j[same]], s.m_b[j[same]]
     target = np.full((n, 3), np.nan)
     moves = s.custom_data.get('target_drifts') == 'true'  # fixed in the water
-    if ('waypoints' in s.custom_data or moves) and len(s.t_state):  # each sample's target
+    if (s.waypoints is not None or moves) and len(s.t_state):  # each sample's target
         for c in range(3):
             target[:, c] = _at_samples(s.t, s.t_state, s.status_target[:, c], math.nan)
     elif s.target_ned is not None:
@@ -576,9 +590,9 @@ def mission_metrics(s: MissionSeries, surface_depth: float | None = None,
         if key in s.custom_data:
             m[key] = s.custom_data[key]
     via = None
-    if 'waypoints' in s.custom_data:  # a waypoint mission: per-waypoint figures
+    if s.waypoints is not None:  # a waypoint mission: per-waypoint figures
         track = series_track(s)
-        legs = legs_from_text(s.custom_data['waypoints'], len(leg_rows(track)))
+        legs = legs_from_text(s.waypoints, len(leg_rows(track)))
         m['waypoints'] = waypoint_metrics(track, legs)
         via = leg_ends(track)
         if len(s.t_feedback):

@@ -13,7 +13,9 @@ frame, or outside the operating area (horizontal distance from the ``odom`` orig
 ``accepted=false`` and the reason; topic: one logged error) and the mission in flight goes on
 untouched.  A new target during a mission re-plans from where the glider is.
 
-Publishes ``setpoint`` every guidance period of a mission:
+Publishes the waypoint plan of each accepted goal on ``mission_path`` (nav_msgs/Path) and
+``mission_legs`` (std_msgs/String), latched (docs/CONTRACT.md), and ``setpoint`` every
+guidance period of a mission:
 - real time: on a timer on sim time (``timing.guidance_period``) from the latest ``odom``;
 - lockstep: on the ``odom`` sample t_k with k % guidance_every == 0, once per sample, so the
   controller (which waits for it) flies the headless sequence;
@@ -42,6 +44,7 @@ glides up to the surface, at the next guidance update.
 
 from __future__ import annotations
 
+import itertools
 import math
 import time
 
@@ -51,15 +54,16 @@ from glider_msgs.action import FollowWaypoints
 from glider_msgs.msg import ActuatorCommand, GlideSetpoint, GuidanceStatus
 from glider_msgs.msg import CurrentEstimate as NavCurrent
 from glider_msgs.srv import SetTarget
-from nav_msgs.msg import Odometry
+from nav_msgs.msg import Odometry, Path
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.action.server import ServerGoalHandle
 from rclpy.clock import Clock, ClockType
 from rclpy.task import Future
 from sensor_msgs.msg import BatteryState, FluidPressure
+from std_msgs.msg import String
 
 from glider_ros.model.guidance import MissionState, Setpoint
-from glider_ros.model.mission import route_problems
+from glider_ros.model.mission import Leg, route_problems
 from glider_ros.model.outcome import Outcome, OutcomeReason
 from glider_ros.model.scenario import OPERATING_RADIUS, target_problem
 from glider_ros.model.sensors import depth_from_pressure
@@ -83,7 +87,7 @@ from glider_ros.ros.diagnostics import guidance_status, setpoint_text
 from glider_ros.ros.node_params import GliderNode, NodeParam, TimerStats, run_node
 from glider_ros.ros.status_rate import STATUS_PERIOD, StatusRate
 from glider_ros.ros.timing import ControllerWatch
-from glider_ros.ros.waypoints_action import feedback_msg, plan_from_goal, result_msg
+from glider_ros.ros.waypoints_action import feedback_msg, plan_from_goal, plan_msgs, result_msg
 
 PARAMS = (
     NodeParam('lockstep', False, 'compute on each due odom sample instead of a timer'),
@@ -160,6 +164,10 @@ class GuidanceNode(GliderNode):
             glides = build_glide_set(self.sc.vehicle, self.sc.guidance, self.sc.info.model)
             self.water_speed = water_speed(glides)
             self.spiral_radius = glides.spiral.radius
+            # the plan in flight, latched: recorded with the mission, shown by RViz/Foxglove
+            self.pub_path = self.create_publisher(Path, 'mission_path', qos.PLAN)
+            self.pub_legs = self.create_publisher(String, 'mission_legs', qos.PLAN)
+            self._planned = False
             self.action = ActionServer(
                 self, FollowWaypoints, 'follow_waypoints', self._execute,
                 goal_callback=self._on_goal, handle_accepted_callback=self._on_accepted,
@@ -389,6 +397,8 @@ class GuidanceNode(GliderNode):
         self._finish_goal('preempted by a new target', (Outcome.ABORTED,
                                                         OutcomeReason.CANCELLED))
         self.guidance.set_target(t, p, x)
+        if isinstance(self.guidance, WaypointGuidance) and self._planned:
+            self._publish_plan(t, x, [])  # a target replaced the waypoint plan
         self._last_k = -1
         self.controller_watch.reset()
         self._message = (f'{"re-planned" if replan else "mission started"} at t = {t:.1f} s '
@@ -468,6 +478,7 @@ class GuidanceNode(GliderNode):
         replan = self.guidance.mission_state in _ACTIVE
         policy = plan.surfacing.navigation(self.sc.navigation).policy
         self.guidance.set_mission(t, plan.route(), x, band, policy if policy.active else None)
+        self._publish_plan(t, x, list(itertools.islice(plan.route(), len(plan.waypoints))))
         self._last_k = -1
         self.controller_watch.reset()
         self._message = (f'{"re-planned" if replan else "mission started"} at t = {t:.1f} s: '
@@ -479,6 +490,13 @@ class GuidanceNode(GliderNode):
         result, end = await self._goal_done
         getattr(handle, end)()
         return result
+
+    def _publish_plan(self, t: float, x: tuple[float, ...], legs: list[Leg]) -> None:
+        north, east, _ = self.model.ned(x)
+        path, text = plan_msgs(legs, (north, east), t, self.odom_frame)
+        self.pub_path.publish(path)
+        self.pub_legs.publish(text)
+        self._planned = bool(legs)
 
     def _finish_goal(self, message: str,
                      outcome: tuple[Outcome, OutcomeReason] | None = None) -> None:

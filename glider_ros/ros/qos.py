@@ -90,6 +90,13 @@ MARKERS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=MARKERS_DEPTH,
                      reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
+#: mission_path, mission_legs (the waypoint plan in flight): latched, each new goal or
+#: re-plan one message; a short history so that a recorder starved for seconds still has
+#: each plan of a mission re-planned in quick succession, the last one the current plan
+PLAN = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                  reliability=ReliabilityPolicy.RELIABLE,
+                  durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
 #: /diagnostics: diagnostic_updater's publisher profile (reliable, volatile, keep last 10)
 DIAGNOSTICS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                          reliability=ReliabilityPolicy.RELIABLE,

@@ -4,7 +4,9 @@
 :class:`~glider_ros.model.mission.MissionPlan` (or raises :class:`ConversionError` with the
 reason: an empty list, a waypoint that does not convert, names or radii of the wrong length,
 a bad radius or dive band, an unknown surfacing rule); :func:`feedback_msg` and
-:func:`result_msg` read the :class:`~glider_ros.model.waypoint_guidance.WaypointGuidance`.
+:func:`result_msg` read the :class:`~glider_ros.model.waypoint_guidance.WaypointGuidance`;
+:func:`plan_msgs` are the plan in flight as the guidance publishes it (``mission_path``,
+``mission_legs``).
 """
 
 from __future__ import annotations
@@ -12,16 +14,20 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
+from geometry_msgs.msg import PoseStamped
 from glider_msgs.action import FollowWaypoints
+from nav_msgs.msg import Path
+from std_msgs.msg import String
 
 from glider_ros.model.geo import Datum
-from glider_ros.model.mission import MissionPlan, Surfacing, Waypoint
+from glider_ros.model.mission import Leg, MissionPlan, Surfacing, Waypoint
 from glider_ros.model.outcome import Outcome, OutcomeReason
 from glider_ros.model.waypoint_guidance import WaypointGuidance
-from glider_ros.ros.conversions import ConversionError, target_to_ned
+from glider_ros.model.waypoint_metrics import legs_to_text
+from glider_ros.ros.conversions import ConversionError, ned_to_enu, ns_to_stamp, target_to_ned
 
 __all__ = ["feedback_msg", "goal_from_plan", "legs_text", "outcome_text", "plan_from_goal",
-           "result_msg"]
+           "plan_msgs", "result_msg"]
 
 Goal = FollowWaypoints.Goal
 #: the goal's surfacing numbers and the mission file's rules
@@ -106,6 +112,32 @@ def goal_from_plan(plan: MissionPlan, datum: Datum | None,
     if band is not None:
         goal.d_min, goal.d_max = (float(v) for v in band)
     return goal
+
+
+def plan_msgs(legs: Sequence[Leg], start_ne: tuple[float, float], t: float,
+              frame_id: str) -> tuple[Path, String]:
+    """The plan in flight: one pass of its ``legs`` (none: no waypoint mission).
+
+    A nav_msgs/Path in ``frame_id`` (the odom ENU frame) stamped ``t`` (s, sim time), a
+    pose per waypoint at the surface, heading along the leg from ``start_ne`` (north, east
+    m) or the waypoint before, for RViz and Foxglove; and a std_msgs/String of the legs as
+    :func:`~glider_ros.model.waypoint_metrics.legs_to_text` writes them (index, name, north,
+    east, arrival radius), what the bag analysis reads (``[]``: none).
+    """
+    path = Path()
+    path.header.frame_id = frame_id
+    path.header.stamp = ns_to_stamp(round(t * 1e9))
+    prev = start_ne
+    for leg in legs:
+        pose = PoseStamped()
+        pose.header = path.header
+        east, north, up = ned_to_enu((leg.north, leg.east, 0.0))
+        pose.pose.position.x, pose.pose.position.y, pose.pose.position.z = east, north, up
+        yaw = math.atan2(leg.north - prev[0], leg.east - prev[1])  # ENU, from east
+        pose.pose.orientation.z, pose.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
+        path.poses.append(pose)
+        prev = (leg.north, leg.east)
+    return path, String(data=legs_to_text(legs))
 
 
 def feedback_msg(g: WaypointGuidance, water_speed: float,
