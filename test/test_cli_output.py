@@ -77,3 +77,40 @@ def test_stdout_to_stderr_keeps_stdout_for_the_tool(tmp_path: Path) -> None:
     assert out.returncode == 0, out.stderr
     assert out.stdout == '{}\n'
     assert 'RTPS_TRANSPORT_SHM Error' in out.stderr and 'inside' in out.stderr
+
+
+def test_live_line_not_on_a_terminal_is_a_line_every_s(
+        capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
+    """glider-mission's progress with stderr not a terminal: a line of its own every
+    ``every`` s of wall time and the forced last one, no carriage return (it was silent);
+    0: nothing."""
+    from glider_ros.cli import output
+
+    clock = iter(float(t) for t in range(1000))
+    monkeypatch.setattr(output.time, 'monotonic', lambda: next(clock))
+    line = output.LiveLine(True, every=30.0)
+    for k in range(100):  # one call a wall second
+        line.show(f'step {k}')
+    line.show('last', force=True)
+    line.done()
+    err = capsys.readouterr().err
+    assert err.splitlines() == ['step 0', 'step 30', 'step 60', 'step 90', 'last']
+    assert '\r' not in err
+    off = output.LiveLine(True, every=0.0)
+    off.show('x', force=True)
+    off.done()
+    assert not off.enabled and capsys.readouterr().err == ''
+
+
+def test_mission_progress_lines_in_a_log(ros_env: dict[str, str], tmp_path: Path) -> None:
+    """glider-mission with stderr to a file (CI, | tee): a progress line every --every s."""
+    with open(tmp_path / 'err.txt', 'w') as err:
+        done = subprocess.run([sys.executable, '-m', 'glider_ros.cli.mission', 'switch_2d',
+                               '--no-record', '--every', '0.5', '--logs', str(tmp_path)],
+                              env=ros_env, stdout=subprocess.PIPE, stderr=err, text=True,
+                              timeout=300)
+    text = (tmp_path / 'err.txt').read_text()
+    assert done.returncode == 0, text
+    progress = [line for line in text.splitlines() if line.startswith('t ')]
+    assert len(progress) >= 2 and '\r' not in text, text
+    assert all(' s  depth ' in line and line.endswith('x') for line in progress), progress

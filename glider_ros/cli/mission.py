@@ -5,7 +5,8 @@ navigation) as separate processes (the executables
 ``ros2 run glider_ros <name>`` starts) with the scenario's parameter files, and the bag
 recorder unless ``--no-record`` (:class:`glider_ros.ros.graph.Graph`); waits until they are up;
 sends the scenario's target to the ``set_target`` service; shows progress on one refreshing
-line; stops everything when the mission completes, the time limit passes, the simulator
+line (not on a terminal: a line every ``--every`` s of wall time); stops everything when the
+mission completes, the time limit passes, the simulator
 halts, a node dies, a foreign node publishes on the graph's topics, or on Ctrl-C; prints the
 metrics under the names of ``glider-headless``.
 
@@ -57,6 +58,7 @@ from glider_ros.cli.output import (
     finite,
     fmt,
     jsonable,
+    non_negative,
     stdout_to_stderr,
     waypoint_table,
 )
@@ -89,6 +91,7 @@ UP_TIMEOUT = 60.0  # s wall: the nodes must be up by then (slow, loaded machines
 #: s wall without a new sample in a mission before the runner stops (a hung simulator)
 NO_PROGRESS_S = 60.0
 MAX_RTF = 1000.0  # the simulator's real_time_factor range
+PROGRESS_EVERY_S = 30.0  # s wall between progress lines when stderr is not a terminal
 _SAFE_NAME = re.compile(r'[^A-Za-z0-9_.+-]+')
 
 
@@ -299,7 +302,7 @@ def _fly(graph: Graph, watch: MissionWatch, executor: EventsExecutor, sc: Scenar
 def run(sc: Scenario, *, lockstep: bool, rtf: float, namespace: str, record: bool,
         bag: Path | None, progress: bool, wall_limit: float, log_dir: Path,
         loopback: bool = True, composed: bool = False,
-        plan: MissionPlan | None = None) -> dict[str, Any]:
+        plan: MissionPlan | None = None, every: float = PROGRESS_EVERY_S) -> dict[str, Any]:
     """Fly ``sc`` (or the waypoint mission ``plan`` over it) through the graph; return the
     summary (metrics as glider-headless).
 
@@ -317,7 +320,7 @@ def run(sc: Scenario, *, lockstep: bool, rtf: float, namespace: str, record: boo
     executor = EventsExecutor()
     executor.add_node(watch)
     spin = lambda t: executor.spin_once(timeout_sec=t)  # noqa: E731
-    show = LiveLine(progress)
+    show = LiveLine(progress, every)
     stopped_by, reason, wall, cpu = 'complete', '', 0.0, {}
     t_wall0: float | None = None  # wall time the flight began
     result_future = None  # of the follow_waypoints goal
@@ -518,6 +521,9 @@ def main(argv: list[str] | None = None) -> int:
                     help='fly a waypoint mission (YAML, or a Slocum goto_l*.ma) through the '
                          'follow_waypoints action')
     ap.add_argument('--json', action='store_true', help='print the summary as one JSON document')
+    ap.add_argument('--every', type=non_negative, default=PROGRESS_EVERY_S, metavar='S',
+                    help='stderr not a terminal (CI, | tee, nohup): the progress as a line '
+                         f'every S s of wall time (default {PROGRESS_EVERY_S:g}; 0: none)')
     ap.add_argument('--rtf', type=finite, default=None,
                     help='real-time factor: lockstep default 0 = as fast as possible; '
                          f'--real-time default 1; at most {MAX_RTF:g}')
@@ -569,7 +575,7 @@ def main(argv: list[str] | None = None) -> int:
                           record=record, bag=bag, progress=not args.json,
                           wall_limit=args.wall_limit, log_dir=log_dir,
                           loopback=not args.any_interface, composed=args.composed,
-                          plan=plan)
+                          plan=plan, every=args.every)
     except RuntimeError as exc:
         say(f'{exc}\n(node logs in {log_dir})')
         return 1

@@ -34,23 +34,29 @@ def stdout_to_stderr() -> Iterator[None]:
 
 class LiveLine:
     """One refreshing status line on stderr when it is a terminal (at most every 0.2 s
-    unless forced); nothing otherwise (``enabled`` False, or not a terminal)."""
+    unless forced); else, with ``every`` > 0, the text as a line of its own at most every
+    ``every`` s of wall time and when forced (CI logs, ``| tee``, nohup: no carriage
+    returns); nothing when ``enabled`` is False or neither holds."""
 
-    def __init__(self, enabled: bool = True) -> None:
-        self.enabled = enabled and sys.stderr.isatty()
+    def __init__(self, enabled: bool = True, every: float = 0.0) -> None:
+        self.tty = sys.stderr.isatty()
+        self.enabled = enabled and (self.tty or every > 0.0)
+        self.every = every
         self._last = -math.inf
 
     def show(self, text: str, force: bool = False) -> None:
-        """Put ``text`` on the line."""
+        """Put ``text`` on the line (or, not on a terminal, on a line when it is due)."""
         now = time.monotonic()
-        if self.enabled and (force or now - self._last > 0.2):
-            self._last = now
-            sys.stderr.write('\r' + text.ljust(78)[:100])
-            sys.stderr.flush()
+        if not self.enabled or not (force or now - self._last >= (
+                0.2 if self.tty else self.every)):
+            return
+        self._last = now
+        sys.stderr.write('\r' + text.ljust(78)[:100] if self.tty else text + '\n')
+        sys.stderr.flush()
 
     def done(self) -> None:
         """End the line (the next output starts on its own)."""
-        if self.enabled:
+        if self.enabled and self.tty:
             sys.stderr.write('\n')
             sys.stderr.flush()
 
@@ -63,6 +69,14 @@ def finite(text: str) -> float:
         raise argparse.ArgumentTypeError(f'not a number: {text!r}') from None
     if not math.isfinite(v):
         raise argparse.ArgumentTypeError(f'not finite: {text!r}')
+    return v
+
+
+def non_negative(text: str) -> float:
+    """argparse type: a finite number >= 0."""
+    v = finite(text)
+    if not v >= 0.0:
+        raise argparse.ArgumentTypeError(f'must be >= 0, got {text!r}')
     return v
 
 
