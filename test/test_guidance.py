@@ -195,3 +195,19 @@ def test_guidance_config_validation_messages() -> None:
         section_to_dataclass(GuidanceConfig, bad, "g.yaml", "guidance")
     with pytest.raises(GliderConfigError, match="spiral"):
         Guidance3D(CFG3, dataclasses.replace(TABLE, spiral=None))
+
+
+def test_surfaced_event_names_its_sample_apart_from_the_metric() -> None:
+    """The surfaced event is the first guidance sample at the surface (its fields say
+    sample_*), the surfacing metrics the interpolated crossing of z = 0: on aligned_3d
+    25.89 m against 26.02 m, as docs/MODEL.md gives them (the event's distance_m read as
+    the metric's, and disagreed)."""
+    from model_fixtures import scenario_run
+
+    res = scenario_run("aligned_3d")
+    (ev,) = [e for e in res.events if e.kind == "surfaced"]
+    assert set(ev.data) == {"sample_position_ned", "sample_distance_m"}
+    assert ev.data["sample_position_ned"][2] <= 0.0 == res.metrics["surfacing_point_ned"][2]
+    assert round(ev.data["sample_distance_m"], 2) == 25.89
+    assert round(res.metrics["surfacing_distance_m"], 2) == 26.02
+    assert ev.t - 1.0 < res.metrics["mission_time_s"] <= ev.t

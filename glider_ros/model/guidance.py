@@ -449,7 +449,7 @@ class Guidance2D(_GuidanceBase):
             self._check_reachable(t, x, 0.0, 0.0 if self._along_sign > 0 else math.pi)
         if self.mission_state == MissionState.SURFACING:
             if self.at_surface(z):
-                self._emit(t, "surfaced", position_xz=(x, z), range_m=rng)
+                self._emit(t, "surfaced", sample_position_xz=(x, z), sample_range_m=rng)
                 self.mission_state = MissionState.COMPLETE
                 return self.hold_setpoint()
             self._set_mode(t, GlideMode.SURFACE)
@@ -641,8 +641,10 @@ class Guidance3D(_GuidanceBase):
             self._check_reachable(t, x, y, self.course(state))
         if self.mission_state == MissionState.SURFACING:
             if self.at_surface(z):
-                self._emit(t, "surfaced", position_ned=(x, y, z),
-                           distance_m=self.distance_to_target)
+                # the first guidance sample at the surface, not the crossing the
+                # surfacing_* metrics interpolate (docs/MODEL.md "Surfacing")
+                self._emit(t, "surfaced", sample_position_ned=(x, y, z),
+                           sample_distance_m=self.distance_to_target)
                 self.mission_state = MissionState.COMPLETE
                 return self.hold_setpoint()
             return self._setpoint  # type: ignore[return-value]

@@ -11,7 +11,9 @@ Names and definitions:
     distance (the target is on the surface, the proximity test is a vertical cylinder).
 ``surfacing_point_ned``, ``surfacing_distance_m``
     Where the path crosses ``surface_depth`` after the target (linear interpolation
-    between samples), and its horizontal distance to the target.
+    between samples), and its horizontal distance to the target; not the "surfaced"
+    event's ``sample_position_ned`` / ``sample_distance_m``, the first guidance sample at
+    the surface (docs/MODEL.md "Guidance": 26.02 m against 25.89 m on aligned_3d).
 ``mission_time_s``
     Time of that surface crossing (interpolated; without a target: of the "surfaced" event;
     None if the mission did not complete).

@@ -66,8 +66,8 @@ def event_from_row(row: NDArray[np.float64], t: float, planar: bool) -> Guidance
     elif kind == kn.EV_TURN:
         data = {"heading_error_deg": a, "turn_rate_deg_s": b}
     elif kind == kn.EV_SURFACED:
-        data = ({"position_xz": (a, b), "range_m": c} if planar
-                else {"position_ned": (a, b, c), "distance_m": d})
+        data = ({"sample_position_xz": (a, b), "sample_range_m": c} if planar
+                else {"sample_position_ned": (a, b, c), "sample_distance_m": d})
     elif kind == kn.EV_UNREACHABLE:
         data = {"made_good_m_s": a, "current_along_m_s": b, "current_cross_m_s": c,
                 "water_speed_m_s": d, "distance_m": e}
