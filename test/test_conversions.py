@@ -2,16 +2,18 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Sequence
 
 import numpy as np
 import pytest
-from geometry_msgs.msg import PointStamped
+from geometry_msgs.msg import PointStamped, TransformStamped
 from glider_msgs.msg import GlideSetpoint
 from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import NavSatStatus
+from tf2_msgs.msg import TFMessage
 
 from glider_ros.model.dynamics import planar_from_state3d, state3d_from_planar
 from glider_ros.model.frames import quat_from_euler, rotation_matrix
@@ -316,3 +318,53 @@ def test_navigation_estimate_messages() -> None:
     cur.position_sigma = -1.0
     with pytest.raises(c.ConversionError):
         c.current_estimate_from_msg(cur)
+
+
+@pytest.mark.parametrize('n', range(4))
+def test_packed_messages_are_the_messages(n: int) -> None:
+    """odom and its /tf, internal_state, actuator_cmd and setpoint packed as CDR bytes
+    (conversions.*_cdr, the nodes' publishing path) deserialize to the messages the *_msg /
+    *_from_state conversions build, whatever the frame names' lengths (the alignment after
+    them), with the same length (only padding bytes may differ: Fast CDR leaves them
+    unset)."""
+    rng = np.random.default_rng(n)
+    x3 = list(rng.normal(size=20))
+    q = np.asarray(x3[3:7])
+    x3[3:7] = list(q / np.linalg.norm(q))
+    t_ns = int(rng.integers(0, 2**42))
+    stamp = c.ns_to_stamp(t_ns)
+    frame, child = 'o' * n, 'b' * (2 * n + 1)
+
+    def same(data: bytes, msg: object) -> None:
+        assert deserialize_message(data, type(msg)) == msg
+        assert len(data) == len(serialize_message(msg))
+
+    odom_cdr, tf_cdr = c.odometry_cdr(x3, t_ns, frame, child)
+    odom = c.odometry_from_state(x3, stamp, frame, child)
+    same(odom_cdr, odom)
+    tf = TransformStamped()
+    tf.header, tf.child_frame_id = odom.header, child
+    p, o = odom.pose.pose.position, odom.pose.pose.orientation
+    tf.transform.translation.x, tf.transform.translation.y, tf.transform.translation.z = (
+        p.x, p.y, p.z)
+    r = tf.transform.rotation
+    r.x, r.y, r.z, r.w = o.x, o.y, o.z, o.w
+    same(tf_cdr, TFMessage(transforms=[tf]))
+    same(c.internal_state_cdr_from_state(x3, VEH, 0.01, t_ns),
+         c.internal_state_from_state(x3, VEH, 0.01, stamp))
+    same(c.command_cdr(x3[:3], x3[3], t_ns), c.command_to_msg(x3[:3], x3[3], stamp))
+    same(c.command_cdr(x3[:2], x3[3], t_ns), c.command_to_msg(x3[:2], x3[3], stamp))
+    sp = Setpoint(GlideMode.TURN, x3[0], (x3[1], x3[2], x3[4]), x3[5], x3[6], n % 2 == 0,
+                  x3[7])
+    same(c.setpoint_cdr(sp, t_ns), c.setpoint_to_msg(sp, stamp))
+    bad = list(x3)
+    bad[0] = math.nan
+    for pack in (lambda: c.odometry_cdr(bad, t_ns, frame, child),
+                 lambda: c.command_cdr((math.inf, 0.0, 0.0), 0.0, t_ns),
+                 lambda: c.setpoint_cdr(dataclasses.replace(sp, xi_d=math.nan), t_ns)):
+        with pytest.raises(c.ConversionError, match='not finite'):
+            pack()
+    bad = list(x3)
+    bad[19] = math.inf
+    with pytest.raises(c.ConversionError, match='internal state is not finite'):
+        c.internal_state_cdr_from_state(bad, VEH, 0.0, t_ns)

@@ -42,9 +42,8 @@ from glider_ros.ros import qos
 from glider_ros.ros.conversions import (
     ConversionError,
     InternalSample,
-    command_to_msg,
+    command_cdr,
     internal_state_cdr,
-    ns_to_stamp,
     odometry_pose_twist_cdr,
     pose_twist_from_odometry,
     setpoint_from_cdr,
@@ -80,7 +79,6 @@ class ControllerNode(GliderNode):
         self._nav: Odometry | None = None
         # latest complete sample: odom, internal_state and (on the estimate) nav/odom
         self._sample: tuple[list[float], InternalSample, Odometry | None] | None = None
-        self._cmd = ActuatorCommand()
         self.pub = self.create_publisher(ActuatorCommand, 'actuator_cmd', qos.COMMAND)
         # raw: read from their CDR bytes, not deserialized (conversions.*_cdr)
         self.subscribe(Odometry, 'odom', self._on_odom, qos.STATE, raw=True)
@@ -168,7 +166,7 @@ class ControllerNode(GliderNode):
             return
         cmd = self.controller.command(self.model.from_3d(x), self.setpoint)
         try:
-            self.pub.publish(command_to_msg(cmd.u, cmd.u4, ns_to_stamp(t_ns), self._cmd))
+            self.pub.publish(command_cdr(cmd.u, cmd.u4, t_ns))  # packed (conversions)
         except ConversionError as exc:
             self.refusals.refuse('actuator_cmd (own output)', str(exc))
 

@@ -77,7 +77,7 @@ from glider_ros.ros.conversions import (
     ns_to_stamp,
     odometry_pose_twist_cdr,
     pressure_from_msg,
-    setpoint_to_msg,
+    setpoint_cdr,
     stamp_to_ns,
     target_point_enu,
     target_to_ned,
@@ -131,7 +131,7 @@ class GuidanceNode(GliderNode):
         self._last_k = -1
         self._n_events = 0
         self._message = 'idle: waiting for a target'
-        self._sp_msg = GlideSetpoint()
+        self._sp_cdr = b''  # the latest set-point, serialized (republished on a resend)
         self._status_msg = GuidanceStatus()
         self.status_rate = StatusRate(round(p['status_period'] * 1e9))
         self._sp: Setpoint | None = None  # the latest set-point (debug log of its changes)
@@ -272,7 +272,8 @@ class GuidanceNode(GliderNode):
             return
         if k % self.every == 0 and k == self._last_k:
             # republished: the simulator still waits, the set-point may have been lost
-            self.pub_sp.publish(self._sp_msg)
+            if self._sp_cdr:
+                self.pub_sp.publish(self._sp_cdr)
         else:
             self._lockstep_step(k)
 
@@ -328,7 +329,8 @@ class GuidanceNode(GliderNode):
             self._sp = sp
             self.get_logger().debug(f'set-point at t = {t:.1f} s: {setpoint_text(sp)}')
         stamp = ns_to_stamp(k * self.period_ns)
-        self.pub_sp.publish(setpoint_to_msg(sp, stamp, self._sp_msg))
+        self._sp_cdr = setpoint_cdr(sp, k * self.period_ns)  # packed (conversions)
+        self.pub_sp.publish(self._sp_cdr)
         est = self.guidance.estimate
         if self.pub_estimate is not None and est is not None:
             v = est.velocity(t, *self.model.ned(x))

@@ -90,10 +90,11 @@ from glider_ros.ros.conversions import (
     ctd_to_msg,
     fix_to_msg,
     imu_to_msg,
-    internal_state_from_state,
+    internal_state_cdr_from_state,
     mission_state_from_msg,
+    ned_to_enu,
     ns_to_stamp,
-    odometry_from_state,
+    odometry_cdr,
     pressure_to_msg,
     setpoint_from_cdr,
     water_current_to_msg,
@@ -158,7 +159,7 @@ class SimulatorNode(GliderNode):
         self.u4 = 0.0
         self.gate = StepGate(self.period, self.lockstep, rtf, self.timeouts, p['idle_period'],
                              time.monotonic())
-        self._odom, self._internal, self._clock = Odometry(), InternalState(), ClockMsg()
+        self._clock = ClockMsg()
         self._clock_warned = False
         self._claims: dict[str, int] = {}
         self._clock_seen: dict[str, float] = {}  # other /clock publisher -> first seen (wall)
@@ -310,21 +311,23 @@ class SimulatorNode(GliderNode):
         (and 2D guidance) start on the sample one publish sooner; in real time /clock leads,
         as the nodes' timers run on it.
         """
-        stamp = ns_to_stamp(self.t_ns())
+        t_ns = self.t_ns()
+        stamp = ns_to_stamp(t_ns)
         x3 = self.model.to_3d(self.x)
         self._clock.clock = stamp
         if not self.lockstep:
             self.pub_clock.publish(self._clock)
         if self.sensors is not None:
             self._sense(stamp, x3)
-        self.pub_odom.publish(odometry_from_state(x3, stamp, self.odom_frame, self.base_frame,
-                                                  self._odom))
-        self.pub_internal.publish(internal_state_from_state(x3, self.sc.vehicle, self.u4,
-                                                            stamp, self._internal))
+        # packed as bytes (conversions.*_cdr: a fifth of building and converting messages)
+        odom, tf = odometry_cdr(x3, t_ns, self.odom_frame, self.base_frame)
+        self.pub_odom.publish(odom)
+        self.pub_internal.publish(internal_state_cdr_from_state(x3, self.sc.vehicle, self.u4,
+                                                                t_ns))
         if self.lockstep:
             self.pub_clock.publish(self._clock)
-        self.tf.publish(self._odom)
-        self.markers.on_state(self._odom)
+        self.tf.publish(tf)
+        self.markers.on_state(t_ns, ned_to_enu(x3[X3.position]))
         k, ctd = self.gate.k, self.loop.ctd
         if self._battery_due(k):
             self._publish_battery()

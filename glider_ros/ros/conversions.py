@@ -12,6 +12,7 @@ Every function here is pure (no node, no graph) and refuses non-finite numbers w
 from __future__ import annotations
 
 import contextlib
+import functools
 import math
 import struct
 from collections.abc import Iterator, Sequence
@@ -35,6 +36,7 @@ from glider_ros.model.guidance import GlideMode, MissionState, Setpoint
 from glider_ros.model.navigation import CurrentEstimate, NavEstimate
 from glider_ros.model.params import Vehicle
 from glider_ros.model.sensors import AttitudeSample
+from glider_ros.ros.cdr import CdrLayout
 
 #: frame ids accepted for a target point
 TARGET_FRAME_ENU = 'odom'
@@ -162,23 +164,50 @@ def odometry_from_state(x3: Sequence[float], stamp: Time, frame_id: str,
 
     Covariances stay zero (the simulator knows its state exactly).  Pass ``msg`` to reuse one.
     """
-    _finite(x3[:X3.velocity.stop], 'state')
     out = Odometry() if msg is None else msg
     out.header.stamp = stamp
     out.header.frame_id = frame_id
     out.child_frame_id = child_frame_id
-    pos = out.pose.pose.position
-    north, east, down = x3[X3.position]
-    pos.x, pos.y, pos.z = east, north, -down
-    ori = out.pose.pose.orientation
-    ori.x, ori.y, ori.z, ori.w = quat_ned_frd_to_enu_flu(x3[X3.quaternion])
-    ang = out.twist.twist.angular
-    w1, w2, w3 = x3[X3.rates]
-    ang.x, ang.y, ang.z = w1, -w2, -w3
-    lin = out.twist.twist.linear
-    v1, v2, v3 = x3[X3.velocity]
-    lin.x, lin.y, lin.z = v1, -v2, -v3
+    pos, ori = out.pose.pose.position, out.pose.pose.orientation
+    lin, ang = out.twist.twist.linear, out.twist.twist.angular
+    (pos.x, pos.y, pos.z, ori.x, ori.y, ori.z, ori.w, lin.x, lin.y, lin.z, ang.x, ang.y,
+     ang.z) = _odometry_numbers(x3)
     return out
+
+
+def _odometry_numbers(x3: Sequence[float]) -> tuple[float, ...]:
+    """Position (ENU), orientation (ENU<-FLU), linear and angular velocity (FLU) of X3, the
+    order of nav_msgs/Odometry; refuses a non-finite state."""
+    _finite(x3[:X3.velocity.stop], 'state')
+    north, east, down = x3[X3.position]
+    w1, w2, w3 = x3[X3.rates]
+    v1, v2, v3 = x3[X3.velocity]
+    return (east, north, -down, *quat_ned_frd_to_enu_flu(x3[X3.quaternion]), v1, -v2, -v3,
+            w1, -w2, -w3)
+
+
+@functools.cache
+def _odometry_layout(frame_id: str, child_frame_id: str) -> CdrLayout:
+    return (CdrLayout().header(frame_id).string(child_frame_id).float64s(7).zeros64(36)
+            .float64s(6).zeros64(36))
+
+
+@functools.cache
+def _tf_layout(frame_id: str, child_frame_id: str) -> CdrLayout:
+    # tf2_msgs/TFMessage of one geometry_msgs/TransformStamped
+    return CdrLayout().length(1).header(frame_id).string(child_frame_id).float64s(7)
+
+
+def odometry_cdr(x3: Sequence[float], t_ns: int, frame_id: str, child_frame_id: str
+                 ) -> tuple[bytes, bytes]:
+    """3D state X3 at ``t_ns`` -> the serialized nav_msgs/Odometry of
+    :func:`odometry_from_state` and the tf2_msgs/TFMessage of its pose (``frame_id ->
+    child_frame_id``, as ``glider_ros.ros.tf.transform_from_odometry``), packed at once
+    (:mod:`glider_ros.ros.cdr`)."""
+    numbers = _odometry_numbers(x3)
+    sec, nanosec = divmod(int(t_ns), 1_000_000_000)
+    return (_odometry_layout(frame_id, child_frame_id).pack((sec, nanosec, *numbers)),
+            _tf_layout(frame_id, child_frame_id).pack((sec, nanosec, *numbers[:7])))
 
 
 def pose_twist_from_odometry(msg: Odometry) -> list[float]:
@@ -208,17 +237,32 @@ def internal_state_from_state(x3: Sequence[float], veh: Vehicle, m_b_dot: float,
     r_P_dot from P_P (thesis eq. 2.7), m_0 = m_h + m_w + m-bar + m_b - m (thesis eq. 2.2);
     ``m_b_dot`` is the applied ballast rate (kg/s).
     """
-    _finite(x3[X3.rates.start:], 'internal state')
     out = InternalState() if msg is None else msg
     out.header.stamp = stamp
     out.header.frame_id = BODY_FRD_FRAME
-    out.r_p.x, out.r_p.y, out.r_p.z = x3[X3.r_p]
-    rd = out.r_p_dot
-    rd.x, rd.y, rd.z = r_p_dot3d(x3, veh)
-    out.m_b = x3[X3.m_b]
-    out.m_b_dot = float(m_b_dot)
-    out.m_0 = veh.excess_mass(x3[X3.m_b])
+    rp, rd = out.r_p, out.r_p_dot
+    rp.x, rp.y, rp.z, rd.x, rd.y, rd.z, out.m_b, out.m_b_dot, out.m_0 = _internal_numbers(
+        x3, veh, m_b_dot)
     return out
+
+
+def _internal_numbers(x3: Sequence[float], veh: Vehicle, m_b_dot: float) -> tuple[float, ...]:
+    """r_P, r_P_dot, m_b, m_b_dot, m_0 of X3 (glider_msgs/InternalState's order); refuses a
+    non-finite state."""
+    _finite(x3[X3.rates.start:], 'internal state')
+    m_b = x3[X3.m_b]
+    return (*x3[X3.r_p], *r_p_dot3d(x3, veh), m_b, float(m_b_dot), veh.excess_mass(m_b))
+
+
+_INTERNAL_LAYOUT = CdrLayout().header(BODY_FRD_FRAME).float64s(9)
+
+
+def internal_state_cdr_from_state(x3: Sequence[float], veh: Vehicle, m_b_dot: float,
+                                  t_ns: int) -> bytes:
+    """The serialized glider_msgs/InternalState of :func:`internal_state_from_state`, packed
+    at once (:mod:`glider_ros.ros.cdr`)."""
+    sec, nanosec = divmod(int(t_ns), 1_000_000_000)
+    return _INTERNAL_LAYOUT.pack((sec, nanosec, *_internal_numbers(x3, veh, m_b_dot)))
 
 
 class InternalSample(NamedTuple):
@@ -271,14 +315,27 @@ def command_to_msg(u: Sequence[float], u4: float, stamp: Time,
 
     ``u`` may have 2 elements (planar: u1, u3) or 3.
     """
-    u3d = (u[0], 0.0, u[1]) if len(u) == 2 else (u[0], u[1], u[2])
-    _finite((*u3d, u4), 'actuator command')
     out = ActuatorCommand() if msg is None else msg
     out.header.stamp = stamp
     out.header.frame_id = BODY_FRD_FRAME
-    out.u.x, out.u.y, out.u.z = float(u3d[0]), float(u3d[1]), float(u3d[2])
-    out.u4 = float(u4)
+    out.u.x, out.u.y, out.u.z, out.u4 = _command_numbers(u, u4)
     return out
+
+
+def _command_numbers(u: Sequence[float], u4: float) -> tuple[float, float, float, float]:
+    u3d = (u[0], 0.0, u[1]) if len(u) == 2 else (u[0], u[1], u[2])
+    _finite((*u3d, u4), 'actuator command')
+    return float(u3d[0]), float(u3d[1]), float(u3d[2]), float(u4)
+
+
+_COMMAND_LAYOUT = CdrLayout().header(BODY_FRD_FRAME).float64s(4)
+
+
+def command_cdr(u: Sequence[float], u4: float, t_ns: int) -> bytes:
+    """The serialized glider_msgs/ActuatorCommand of :func:`command_to_msg`, packed at once
+    (:mod:`glider_ros.ros.cdr`)."""
+    sec, nanosec = divmod(int(t_ns), 1_000_000_000)
+    return _COMMAND_LAYOUT.pack((sec, nanosec, *_command_numbers(u, u4)))
 
 
 def command_from_cdr(data: bytes) -> tuple[int, tuple[float, float, float], float]:
@@ -300,18 +357,33 @@ def command_from_cdr(data: bytes) -> tuple[int, tuple[float, float, float], floa
 def setpoint_to_msg(sp: Setpoint, stamp: Time,
                     msg: GlideSetpoint | None = None) -> GlideSetpoint:
     """Model Setpoint -> glider_msgs/GlideSetpoint (angles rad, r_Pd m body FRD, m_bd kg)."""
-    _finite((sp.xi_d, *sp.r_p_d, sp.m_b_d, sp.psi_d, sp.heading_gain), 'set-point')
     out = GlideSetpoint() if msg is None else msg
     out.header.stamp = stamp
     out.header.frame_id = BODY_FRD_FRAME
-    out.mode = int(sp.mode)
-    out.xi_d = float(sp.xi_d)
-    out.r_p_d.x, out.r_p_d.y, out.r_p_d.z = (float(v) for v in sp.r_p_d)
-    out.m_b_d = float(sp.m_b_d)
-    out.psi_d = float(sp.psi_d)
-    out.hold_heading = bool(sp.hold_heading)
-    out.heading_gain = float(sp.heading_gain)
+    r = out.r_p_d
+    (out.mode, out.xi_d, r.x, r.y, r.z, out.m_b_d, out.psi_d, hold,
+     out.heading_gain) = _setpoint_numbers(sp)
+    out.hold_heading = bool(hold)
     return out
+
+
+def _setpoint_numbers(sp: Setpoint) -> tuple[int | float, ...]:
+    """mode, ξ_d, r_Pd, m_bd, ψ_d, hold_heading (0/1), K: glider_msgs/GlideSetpoint's order;
+    refuses a non-finite set-point."""
+    _finite((sp.xi_d, *sp.r_p_d, sp.m_b_d, sp.psi_d, sp.heading_gain), 'set-point')
+    return (int(sp.mode), float(sp.xi_d), *(float(v) for v in sp.r_p_d), float(sp.m_b_d),
+            float(sp.psi_d), int(bool(sp.hold_heading)), float(sp.heading_gain))
+
+
+_SETPOINT_LAYOUT = (CdrLayout().header(BODY_FRD_FRAME).uint8().float64s(6).uint8()
+                    .float64s(1))
+
+
+def setpoint_cdr(sp: Setpoint, t_ns: int) -> bytes:
+    """The serialized glider_msgs/GlideSetpoint of :func:`setpoint_to_msg`, packed at once
+    (:mod:`glider_ros.ros.cdr`)."""
+    sec, nanosec = divmod(int(t_ns), 1_000_000_000)
+    return _SETPOINT_LAYOUT.pack((sec, nanosec, *_setpoint_numbers(sp)))
 
 
 def setpoint_from_cdr(data: bytes) -> tuple[int, Setpoint]:

@@ -21,13 +21,12 @@ from collections.abc import Sequence
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Point
 from glider_msgs.msg import GuidanceStatus
-from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from visualization_msgs.msg import Marker, MarkerArray
 
 from glider_ros.model.guidance import GuidanceConfig
 from glider_ros.ros import qos
-from glider_ros.ros.conversions import stamp_to_ns
+from glider_ros.ros.conversions import ns_to_stamp
 
 GLIDER_TOPIC = 'glider_markers'
 MISSION_TOPIC = 'mission_markers'
@@ -117,7 +116,8 @@ def mission_markers(frame: str, cfg: GuidanceConfig, planar: bool,
 class MarkerPublisher:
     """The simulator's two marker topics (module docstring).
 
-    Call :meth:`on_state` with every published ``odom`` and :meth:`on_status` with every
+    Call :meth:`on_state` with every published ``odom``'s stamp and position and
+    :meth:`on_status` with every
     ``guidance_status``; both publish only when the drawing changes.
     """
 
@@ -132,17 +132,17 @@ class MarkerPublisher:
         self._pub_glider = node.create_publisher(MarkerArray, GLIDER_TOPIC, qos.MARKERS)
         self._pub_mission = node.create_publisher(MarkerArray, MISSION_TOPIC, qos.MARKERS)
 
-    def on_state(self, odom: Odometry) -> None:
-        """Add a path point when PATH_STEP of sim time has passed; draw the band at first."""
-        t = stamp_to_ns(odom.header.stamp)
-        p = odom.pose.pose.position
+    def on_state(self, t_ns: int, position: Sequence[float]) -> None:
+        """A state at ``t_ns`` (ns), ``position`` ENU (m): add a path point when PATH_STEP of
+        sim time has passed; draw the band at first."""
+        x, y, z = (float(c) for c in position)
         if self._start is None:
-            self._start = (p.x, p.y, p.z)
-            self._publish_mission(odom.header.stamp)
-        if t < self._next_ns:
+            self._start = (x, y, z)
+            self._publish_mission(ns_to_stamp(t_ns))
+        if t_ns < self._next_ns:
             return
-        self._next_ns = t + round(PATH_STEP * 1e9)
-        self._path.append(Point(x=p.x, y=p.y, z=p.z))
+        self._next_ns = t_ns + round(PATH_STEP * 1e9)
+        self._path.append(Point(x=x, y=y, z=z))
         self._pub_glider.publish(MarkerArray(markers=[*self._body,
                                                       path_line(self._frame, self._path)]))
 

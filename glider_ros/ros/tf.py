@@ -1,15 +1,15 @@
 """tf broadcasting of the simulator: ``odom -> base_link`` on ``/tf``, ``base_link ->
 base_link_frd`` on ``/tf_static``, so RViz and Foxglove's 3D panel place the glider.
 
-The dynamic transform is the pose of the ``odom`` message itself (ENU/FLU, same stamp), so tf
-and odometry never disagree; the static one is the half turn about x between the ROS body
+The dynamic transform is the pose of the ``odom`` message itself (ENU/FLU, same stamp;
+packed with it, :func:`glider_ros.ros.conversions.odometry_cdr`), so tf and odometry never
+disagree; the static one is the half turn about x between the ROS body
 frame (FLU) and the thesis body frame (FRD) of the glider_msgs messages.
 """
 
 from __future__ import annotations
 
 from geometry_msgs.msg import TransformStamped
-from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from tf2_msgs.msg import TFMessage
 
@@ -18,20 +18,6 @@ from glider_ros.ros.conversions import BODY_FRD_FRAME, FRD_IN_FLU
 
 TF_TOPIC = '/tf'
 TF_STATIC_TOPIC = '/tf_static'
-
-
-def transform_from_odometry(odom: Odometry, out: TransformStamped | None = None
-                            ) -> TransformStamped:
-    """``odom.header.frame_id -> odom.child_frame_id`` at ``odom``'s stamp and pose (m, ENU)."""
-    tf = TransformStamped() if out is None else out
-    tf.header.stamp = odom.header.stamp
-    tf.header.frame_id = odom.header.frame_id
-    tf.child_frame_id = odom.child_frame_id
-    p, q = odom.pose.pose.position, odom.pose.pose.orientation
-    tr, rot = tf.transform.translation, tf.transform.rotation
-    tr.x, tr.y, tr.z = p.x, p.y, p.z
-    rot.x, rot.y, rot.z, rot.w = q.x, q.y, q.z, q.w
-    return tf
 
 
 def body_frd_transform(base_frame: str) -> TransformStamped:
@@ -54,11 +40,8 @@ class TfBroadcaster:
         self._pub = node.create_publisher(TFMessage, TF_TOPIC, qos.TF)
         self._static = node.create_publisher(TFMessage, TF_STATIC_TOPIC, qos.TF_STATIC)
         self._static.publish(TFMessage(transforms=[body_frd_transform(base_frame)]))
-        self._tf = TransformStamped()
-        self._msg = TFMessage(transforms=[self._tf])
 
-    def publish(self, odom: Odometry) -> None:
-        """Broadcast ``odom``'s pose as the transform of its frames."""
-        transform_from_odometry(odom, self._tf)
-        self._msg.transforms = [self._tf]
-        self._pub.publish(self._msg)
+    def publish(self, data: bytes) -> None:
+        """Broadcast the serialized TFMessage of an ``odom`` sample's pose
+        (:func:`~glider_ros.ros.conversions.odometry_cdr`)."""
+        self._pub.publish(data)
