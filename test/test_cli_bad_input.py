@@ -82,7 +82,16 @@ def _own_cases(tmp: Path) -> dict[str, dict[str, list[str]]]:
     _write_synthetic(bag, 5)
     binary = tmp / 'binary.yaml'
     rogue = str(REPO / 'config' / 'rogue_2d.yaml')
+    files = ['--ros-args', '--params-file', str(REPO / 'config' / 'slocum_3d.yaml'),
+             '--params-file', str(REPO / 'config' / 'scenarios' / 'aligned_3d.yaml')]
+    # a node without its scenario files (the refusal read 'parameter give exactly one of
+    # ...'), and a string for a number a file sets (rcl dropped it: the node ran on the
+    # file's value)
+    nodes = {name: {'no_scenario': ['--ros-args', '-p', 'control_period:=0'],
+                    'string_for_double': [*files, '-p', 'timing.control_period:=abc']}
+             for name in ('simulator', 'controller', 'guidance', 'navigator')}
     return {
+        **nodes,
         'replay': {'rate_0': [str(bag), '--rate', '0'], 'rate_nan': [str(bag), '--rate', 'nan'],
                    'unknown_topic': [str(bag), '--topics', '/nope'],
                    'queue_depth_negative': [str(bag), '--queue-depth', '-1']},
@@ -94,6 +103,8 @@ def _own_cases(tmp: Path) -> dict[str, dict[str, list[str]]]:
                  'speed_1e9': [rogue, '--xi', '-30', '--speed', '1e9']},
         'recorder': {'integer_for_double': [str(tmp / 'new_bag'), '--ros-args', '-p',
                                             'flush_period:=1'],
+                     'period_inf': [str(tmp / 'new_bag'), '--ros-args', '-p',
+                                    'discovery_period:=inf'],
                      'existing_file': [str(binary)]},
     }
 
@@ -126,3 +137,14 @@ def test_every_bad_input_is_one_line_exit_2(name: str, tmp_path: Path,
              or 'Traceback' in p.stderr}
     assert not wrong, '\n'.join(f'{name} {case}: exit {code}, stderr:\n{err}'
                                 for case, (code, err) in wrong.items())
+
+
+def test_node_without_its_scenario_says_so(ros_env: dict[str, str], tmp_path: Path) -> None:
+    """``glider-controller --ros-args -p control_period:=0``: one clear line (it read
+    'parameter give exactly one of the sections ...')."""
+    out = _run('controller', EXECUTABLES['controller'], ['--ros-args', '-p',
+               'control_period:=0'], ros_env, tmp_path)
+    assert out.returncode == 2 and out.stderr == (
+        'glider-controller: refusing to start: no scenario parameters: give the vehicle and '
+        'scenario files (--ros-args --params-file config/<vehicle>.yaml --params-file '
+        'config/scenarios/<name>.yaml)\n'), out.stderr

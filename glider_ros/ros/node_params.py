@@ -154,6 +154,10 @@ def declare_scenario(node: Node) -> Scenario:
         the parameter.
     """
     src = f'node {node.get_fully_qualified_name()} parameters'
+    if not any(name.partition('.')[0] in SECTIONS for name in node._parameter_overrides):
+        raise GliderConfigError(
+            'no scenario parameters: give the vehicle and scenario files (--ros-args '
+            '--params-file config/<vehicle>.yaml --params-file config/scenarios/<name>.yaml)')
     # the model's rule first, on the values as given: the same function (types, ranges,
     # target) that checks a file headless, so both accept and refuse the same files
     given: dict[str, dict[str, Any]] = {}
@@ -203,7 +207,9 @@ def _from_parameters(sections: dict[str, dict[str, Any]], src: str) -> Scenario:
     try:
         return scenario_from_parameters(sections, src)
     except GliderConfigError as exc:
-        raise GliderConfigError(str(exc).replace(f'{src}: ', 'parameter ', 1)) from None
+        text = str(exc).removeprefix(f'{src}: ')
+        named = text.partition(':')[0].partition('.')[0] in SECTIONS  # section.key: why
+        raise GliderConfigError(('parameter ' if named else 'parameters: ') + text) from None
 
 
 def declare_node_parameters(node: Node, params: Sequence[NodeParam]) -> dict[str, Any]:
@@ -217,6 +223,9 @@ def declare_node_parameters(node: Node, params: Sequence[NodeParam]) -> dict[str
         ptype = Parameter.Type.from_parameter_value(p.default)
         desc = _descriptor(p.name, ptype, p.description, p.read_only, p.low, p.high)
         value = _declare(node, p.name, ptype, desc, p.default)
+        if isinstance(value, float) and not math.isfinite(value):
+            raise GliderConfigError(f'parameter {p.name}: must be finite, got {value} '
+                                    f'({p.description})')
         if (p.low is not None and value < p.low) or (p.high is not None and value > p.high):
             raise GliderConfigError(f'parameter {p.name}: {value} is outside '
                                     f'[{p.low}, {p.high}] ({p.description})')
@@ -226,12 +235,52 @@ def declare_node_parameters(node: Node, params: Sequence[NodeParam]) -> dict[str
 
 
 def check_unknown(node: Node) -> None:
-    """Refuse overrides that no declaration took (rclpy would silently ignore them)."""
+    """Refuse overrides that no declaration took (rclpy would silently ignore them), and a
+    ``-p`` value rcl dropped for a parameter a file sets (a string for a number: the node
+    ran on the file's value)."""
     declared = set(node._parameters)  # names declared on this node
     unknown = sorted(set(node._parameter_overrides) - declared - _BUILTIN)
     if unknown:
         raise GliderConfigError(f'parameter {unknown[0]}: unknown key (no such parameter of '
                                 f'{node.get_name()}; check its spelling and section)')
+    for name, text in command_line_params(_CLI_ARGS):
+        taken = node._parameter_overrides.get(name)
+        if taken is None or name not in declared:
+            continue
+        given = _yaml_value(text)
+        if type(given) is not type(taken.value) and not (
+                isinstance(given, list) and isinstance(taken.value, (list, tuple))):
+            raise GliderConfigError(
+                f'parameter {name}: expected {_TYPE_WORDS.get(taken.type_, taken.type_.name)},'
+                f' got {type(given).__name__} {given!r} (-p {name}:={text})')
+
+
+#: the command line rclpy was initialised with (:func:`init_ros`)
+_CLI_ARGS: list[str] = []
+
+
+def command_line_params(args: Sequence[str]) -> list[tuple[str, str]]:
+    """(name, value text) of each ``-p name:=value`` / ``--param`` of the ``--ros-args``
+    sections of a command line."""
+    out, ros = [], False
+    for k, arg in enumerate(args):
+        if arg == '--ros-args':
+            ros = True
+        elif arg == '--':
+            ros = False
+        elif ros and arg in ('-p', '--param') and k + 1 < len(args):
+            name, sep, text = args[k + 1].partition(':=')
+            if sep:
+                out.append((name, text))
+    return out
+
+
+def _yaml_value(text: str) -> Any:
+    """A ``-p`` value as rcl reads it (YAML); text that is no YAML stays a string."""
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError:
+        return text
 
 
 def params_files(args: Sequence[str]) -> list[str]:
@@ -315,6 +364,7 @@ def init_ros(args: Sequence[str], **kwargs: Any) -> None:
     for path in params_files(args):
         check_params_file(path)
     _quiet_rcl(lambda: rclpy.init(args=list(args), **kwargs))
+    _CLI_ARGS[:] = args
 
 
 #: s a stopping node waits at most for its subscribers to acknowledge what it published
