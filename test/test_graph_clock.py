@@ -9,16 +9,20 @@ from collections.abc import Callable, Iterator
 import pytest
 import rclpy
 from diagnostic_msgs.msg import KeyValue
+from glider_msgs.action import FollowWaypoints
 from nav_msgs.msg import Odometry
+from rclpy.action import ActionClient
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter_client import AsyncParameterClient
 from rosgraph_msgs.msg import Clock
 
+from glider_ros.model.mission import load_mission
 from glider_ros.model.scenario import config_dir
 from glider_ros.ros import qos
 from glider_ros.ros.clock_owner import CLAIM_TOPIC
+from glider_ros.ros.waypoints_action import goal_from_plan
 
 pytestmark = pytest.mark.graph
 
@@ -115,3 +119,41 @@ def test_clock_claims_decide_who_stops(node_process: Callable[..., object], prob
     else:
         sim.wait_for_output('another /clock publisher appeared (/probe)', UP_S)
         assert sim.alive(), sim.output()
+
+
+def _others(probe: Node) -> set[str]:
+    return {name for name, _ns in probe.get_node_names_and_namespaces() if name != 'probe'}
+
+
+def test_stopped_nodes_leave_the_domain_at_once(node_process: Callable[..., object],
+                                                probe: Node) -> None:
+    """A node process ends without the interpreter's teardown (shutdown.exit_process), but its
+    nodes, their action servers and its DDS participant are destroyed first: once simulator
+    and guidance (3D: the follow_waypoints server) stopped (SIGINT, exit 0), neither stays on
+    the graph (not for the 20 s lease), and a simulator started next on the domain comes up
+    instead of refusing the stopped one's /clock."""
+    sim = node_process(_cmd('simulator', '/glider'), name='simulator')
+    guidance = node_process(_cmd('guidance', '/glider'), name='guidance')
+    deadline = time.monotonic() + UP_S
+    while _others(probe) != {'simulator', 'guidance'} and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert _others(probe) == {'simulator', 'guidance'}
+    guidance.wait_for_output('waiting for a target', UP_S)
+    # a goal in flight (its handle holds the action server: a server left undestroyed kept
+    # the guidance's participant on the graph)
+    plan = load_mission(config_dir() / 'missions' / 'square_1km.yaml')
+    action = ActionClient(probe, FollowWaypoints, '/glider/follow_waypoints')
+    assert action.wait_for_server(UP_S)
+    future = action.send_goal_async(goal_from_plan(plan, None))
+    probe.executor.spin_until_future_complete(future, UP_S)
+    assert future.result() is not None and future.result().accepted
+    assert sim.stop() == 0, sim.output()
+    assert guidance.stop() == 0, guidance.output()
+    gone = time.monotonic() + 3.0
+    while _others(probe) and time.monotonic() < gone:
+        time.sleep(0.05)
+    assert not _others(probe), 'stopped nodes still on the graph'
+    assert probe.count_publishers('/clock') == 0
+    second = node_process(_cmd('simulator', '/glider'), name='simulator2')
+    second.wait_for_output('waiting for a mission', UP_S)
+    assert second.alive(), second.output()

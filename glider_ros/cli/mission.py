@@ -39,7 +39,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 import rclpy
 import yaml
@@ -80,6 +80,7 @@ from glider_ros.ros.graph import (
     node_command,
 )
 from glider_ros.ros.mission_watch import MissionWatch
+from glider_ros.ros.shutdown import destroy_nodes, exit_process
 from glider_ros.ros.waypoints_action import goal_from_plan, outcome_text
 
 #: what rclpy raises when a call meets an invalid context (rclpy does not export it)
@@ -299,6 +300,29 @@ def _fly(graph: Graph, watch: MissionWatch, executor: EventsExecutor, sc: Scenar
             return 'wall_limit', wall
 
 
+def _start_graph(graph: Graph, sc: Scenario, *, lockstep: bool, rtf: float, namespace: str,
+                 bag: Path | None, recorder: str | None, log_dir: Path, composed: bool,
+                 plan: MissionPlan | None) -> None:
+    """Start the recorder (node ``recorder``, if not None) and the nodes flying ``sc``: one
+    process each, or one composed process."""
+    if recorder is not None:
+        bag.parent.mkdir(parents=True, exist_ok=True)
+        graph.start('recorder', recorder_command(bag, sc, namespace, recorder,
+                                                 log_dir / 'recorder_params.yaml', plan))
+    files: tuple[Path, ...] = ()
+    if plan is not None:  # after the scenario's file: a -p would lose to it
+        files = (log_dir / 'mission_params.yaml',)
+        files[0].write_text(yaml.safe_dump({'/**': {'ros__parameters': mission_params(sc)}}))
+    if composed:
+        graph.start('composed', composed_command(nodes(sc), sc, namespace, lockstep, rtf,
+                                                 log_dir / 'composed_params.yaml',
+                                                 params_files=files))
+    else:
+        for name in nodes(sc):
+            graph.start(name, node_command(name, sc, namespace, lockstep, rtf,
+                                           params_files=files))
+
+
 def run(sc: Scenario, *, lockstep: bool, rtf: float, namespace: str, record: bool,
         bag: Path | None, progress: bool, wall_limit: float, log_dir: Path,
         loopback: bool = True, composed: bool = False,
@@ -315,8 +339,16 @@ def run(sc: Scenario, *, lockstep: bool, rtf: float, namespace: str, record: boo
     env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     os.environ.update(env)  # this process's own participant, before rclpy.init
     recorder = f'recorder_{os.getpid()}' if record and bag is not None else None
-    rclpy.init(args=['glider-mission', '--ros-args', '-r', f'__ns:={namespace}'])
-    watch = MissionWatch(sc, namespace, recorder)
+    graph = Graph(env, log_dir)
+    try:  # the nodes first: this process's participant and watch are made while they start
+        _start_graph(graph, sc, lockstep=lockstep, rtf=rtf, namespace=namespace, bag=bag,
+                     recorder=recorder, log_dir=log_dir, composed=composed, plan=plan)
+        rclpy.init(args=['glider-mission', '--ros-args', '-r', f'__ns:={namespace}'])
+        watch = MissionWatch(sc, namespace, recorder)
+    except BaseException:
+        graph.stop()
+        rclpy.try_shutdown()
+        raise
     executor = EventsExecutor()
     executor.add_node(watch)
     spin = lambda t: executor.spin_once(timeout_sec=t)  # noqa: E731
@@ -327,26 +359,7 @@ def run(sc: Scenario, *, lockstep: bool, rtf: float, namespace: str, record: boo
     action_result = None
     died: dict[str, str] = {}
     notes: list[str] = []
-    graph = Graph(env, log_dir)
     try:
-        if recorder is not None:
-            bag.parent.mkdir(parents=True, exist_ok=True)
-            graph.start('recorder', recorder_command(bag, sc, namespace, recorder,
-                                                     log_dir / 'recorder_params.yaml',
-                                                     plan))
-        files: tuple[Path, ...] = ()
-        if plan is not None:  # after the scenario's file: a -p would lose to it
-            files = (log_dir / 'mission_params.yaml',)
-            files[0].write_text(yaml.safe_dump({'/**': {'ros__parameters':
-                                                        mission_params(sc)}}))
-        if composed:
-            graph.start('composed', composed_command(nodes(sc), sc, namespace, lockstep, rtf,
-                                                     log_dir / 'composed_params.yaml',
-                                                     params_files=files))
-        else:
-            for name in nodes(sc):
-                graph.start(name, node_command(name, sc, namespace, lockstep, rtf,
-                                               params_files=files))
         ready = (lambda: not watch.missing() and watch.action.server_is_ready()) \
             if plan is not None else (lambda: not watch.missing())
         try:
@@ -417,7 +430,7 @@ def run(sc: Scenario, *, lockstep: bool, rtf: float, namespace: str, record: boo
         show.done()
         codes = graph.stop()
         executor.shutdown()
-        watch.destroy_node()
+        destroy_nodes([watch])
         rclpy.try_shutdown()
     if stopped_by == 'recorder_lost' and bag is not None:
         notes.append(recover_bag(bag))
@@ -507,8 +520,13 @@ def _check(args: argparse.Namespace) -> float:
     return rtf
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Entry point of ``glider-mission``."""
+def main(argv: list[str] | None = None) -> NoReturn:
+    """Entry point of ``glider-mission``: the process ends with the run's exit status
+    (:func:`~glider_ros.ros.shutdown.exit_process`, once everything is written)."""
+    exit_process(_main(argv), collect=False)
+
+
+def _main(argv: list[str] | None) -> int:
     epilog = ('scenarios (config/scenarios): ' + ', '.join(list_scenarios())
               + f'. Default: {DEFAULT_SCENARIO}. Watch a run at wall speed with --rtf 1.')
     ap = OneLineParser(prog='glider-mission',
@@ -629,4 +647,4 @@ def _print_summary(summary: dict[str, Any], sc: Scenario, figures: list[Path]) -
 
 
 if __name__ == '__main__':
-    sys.exit(main())
+    main()

@@ -30,6 +30,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from datetime import datetime
 from types import FrameType
+from typing import NoReturn
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
@@ -53,6 +54,7 @@ from glider_ros.ros.node_params import (
     init_ros,
     non_ros_args,
 )
+from glider_ros.ros.shutdown import destroy_nodes, exit_process
 
 DEFAULT_EXCLUDED = ('/rosout', '/parameter_events')
 LOST_LOG_PERIOD = 5.0  # s between two warnings about lost messages on one topic
@@ -109,7 +111,7 @@ class Recorder(Node):
         values = declare_node_parameters(self, [NodeParam(*p) for p in (
                 ('bag', bag or stamp, 'bag directory to create'),
                 ('topics', list(topics or ['']), 'topics to record; none given: all'),
-                ('discovery_period', 0.5, 's between looks for new topics', 0.01),
+                ('discovery_period', 0.1, 's between looks for new topics', 0.01),
                 ('queue_depth', 10000, 'DDS reader queue per topic (messages)', 1),
                 ('take_pause', TAKE_PAUSE, 's slept after messages were taken, so that the next '
                  'wake-up takes a batch (0: every wake-up)', 0.0, 1.0),
@@ -324,8 +326,9 @@ def _parse(argv: list[str]) -> argparse.Namespace:
     return parser.parse_args(argv)
 
 
-def main(argv: list[str] | None = None) -> None:
-    """Entry point of ``glider-recorder`` / ``ros2 run glider_ros recorder``."""
+def main(argv: list[str] | None = None) -> NoReturn:
+    """Entry point of ``glider-recorder`` / ``ros2 run glider_ros recorder`` (ends the process:
+    :func:`~glider_ros.ros.shutdown.exit_process`)."""
     argv = sys.argv if argv is None else argv
     try:
         args = _parse(non_ros_args(argv)[1:])
@@ -349,8 +352,9 @@ def main(argv: list[str] | None = None) -> None:
         node.run()
     finally:
         node.close()
-        node.destroy_node()
+        destroy_nodes([node])
         rclpy.try_shutdown()
+    exit_process(0)
 
 
 if __name__ == '__main__':

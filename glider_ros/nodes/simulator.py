@@ -110,7 +110,7 @@ PARAMS = (
     NodeParam('lockstep', False, 'wait each control period for the command stamped for it'),
     NodeParam('real_time_factor', 1.0, 'sim seconds per wall second [-]; in lockstep '
               '0 = as fast as the graph allows', 0.0, 1000.0),
-    NodeParam('idle_period', 0.5, 'wall period of the state republished while waiting for a '
+    NodeParam('idle_period', 0.1, 'wall period of the state republished while waiting for a '
               'mission [s]', 0.01, 10.0),
     NodeParam('max_speed', MAX_SPEED, 'speed above which the state counts as diverged [m/s]',
               0.0, 1e3),
@@ -140,7 +140,7 @@ class SimulatorNode(GliderNode):
 
     def __init__(self) -> None:
         super().__init__('simulator', PARAMS)
-        self._started = time.monotonic()
+        self._started = self.created  # the look for another /clock counts from here
         self._claim = ClockClaim(self.get_fully_qualified_name(), time.time_ns())
         p = self.params
         rtf: float = p['real_time_factor']

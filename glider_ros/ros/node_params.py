@@ -25,7 +25,7 @@ import time
 import typing
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, Any, NoReturn
 
 import rclpy
 import yaml
@@ -52,6 +52,7 @@ from glider_ros.model.scenario import (
 )
 from glider_ros.ros.diagnostics import NodeDiagnostics
 from glider_ros.ros.inputs import Refusals, guarded_subscription
+from glider_ros.ros.shutdown import destroy_nodes, exit_process
 from glider_ros.ros.timing import Timeouts
 
 RCLError = _rclpy.RCLError
@@ -393,13 +394,21 @@ def deliver_published(nodes: Sequence[Node], timeout: float = DELIVERY_TIMEOUT) 
     return late
 
 
-def run_node(factory: Callable[[], Node], prog: str, args: list[str] | None = None) -> int:
+def run_node(factory: Callable[[], Node], prog: str, args: list[str] | None = None) -> NoReturn:
     """The Jazzy main() idiom for one node: :func:`run_nodes` with ``[factory]``."""
-    return run_nodes([factory], prog, args)
+    run_nodes([factory], prog, args)
 
 
 def run_nodes(factories: Sequence[Callable[[], Node]], prog: str,
-              args: list[str] | None = None) -> int:
+              args: list[str] | None = None) -> NoReturn:
+    """:func:`spin_nodes`, then the process ends with its exit status
+    (:func:`~glider_ros.ros.shutdown.exit_process`):
+    the main() of a node executable."""
+    exit_process(spin_nodes(factories, prog, args))
+
+
+def spin_nodes(factories: Sequence[Callable[[], Node]], prog: str,
+               args: list[str] | None = None) -> int:
     """The Jazzy main() idiom (init, spin, destroy, shutdown), refusing bad parameters in one line.
 
     Builds the nodes with ``factories`` after ``rclpy.init``; a :class:`GliderConfigError`
@@ -462,8 +471,7 @@ def run_nodes(factories: Sequence[Callable[[], Node]], prog: str,
             nodes[0].get_logger().info(f'stopping after {DELIVERY_TIMEOUT:g} s without every '
                                        'subscriber\'s acknowledgement of '
                                        + ', '.join(sorted(set(late))))
-        for node in nodes:
-            node.destroy_node()
+        destroy_nodes(nodes)
         rclpy.try_shutdown()
     why = reason()
     if why is not None:
@@ -527,6 +535,8 @@ class GliderNode(Node):
 
     def __init__(self, name: str, params: Sequence[NodeParam]) -> None:
         super().__init__(name, namespace='/glider')
+        #: monotonic s when the node (its DDS participant) was made: discovery runs from here
+        self.created = time.monotonic()
         if 'use_sim_time' not in self._parameter_overrides and self.SIM_TIME_DEFAULT:
             self.set_parameters([Parameter('use_sim_time', value=True)])
         #: set by a node that must stop (one line, exit status 2; see run_node)
