@@ -254,6 +254,14 @@ def test_square_mission_every_waypoint_within_its_radius() -> None:
     energy = res.metrics['energy']
     assert 3.7 < energy['made_good_km'] < 4.1 and energy['wh_per_km'] < 2.0
     assert res.metrics['initial_heading_error_deg'] < 5.0
+    # a turn at each corner: each leg's in its row (90 deg corners after the first), the
+    # top level the slowest and the mean over all (it was the first corner's alone: 0 s)
+    turns = [r['turn_time_s'] for r in rows]
+    assert rows[0]['initial_heading_error_deg'] < 5.0 and turns[0] == 0.0
+    assert all(80.0 < r['initial_heading_error_deg'] < 100.0 for r in rows[1:]), rows
+    assert all(turn > 0.0 for turn in turns[1:]), turns
+    assert res.metrics['turn_time_s'] == max(turns)
+    assert res.metrics['turn_time_mean_s'] == pytest.approx(sum(turns) / len(turns))
     assert res.metrics['closest_approach_m'] == pytest.approx(rows[-1]['closest_approach_m'])
     # the action result's closest approaches (the guidance's, sampled every guidance period)
     # are the track's, the last one's spiral included (it stopped at the decision: 9.85 m

@@ -160,7 +160,7 @@ def waypoint_table(rows: list[dict[str, Any]]) -> str:
     """The per-waypoint figures (glider_ros.model.waypoint_metrics) as a table for people."""
     lines = ['waypoints:',
              '  leg  name        waypoint NED (m)      radius  closest (m)  reached at (s)'
-             '  surfacings']
+             '  turn (s)  surfacings']
     for r in rows:
         reached = r.get('reached_time_s')
         ok = '' if r.get('within_radius') is None else (' ok' if r['within_radius']
@@ -170,5 +170,6 @@ def waypoint_table(rows: list[dict[str, Any]]) -> str:
                      f"({wp[0]:8.1f}, {wp[1]:8.1f})  {fmt(r.get('arrival_radius_m')):>6}  "
                      f"{r['closest_approach_m']:11.3f}  "
                      f"{'-' if reached is None else f'{reached:.1f}':>14}"
+                     f"{fmt(r.get('turn_time_s')):>10}"
                      f"{r.get('surfacings', 0):>12}{ok}")
     return '\n'.join(lines)

@@ -25,9 +25,14 @@ Names and definitions:
     ascent or a climb to the surface for a fix): ``max(z − d_max, d_min − z, 0)``; also
     ``depth_overshoot_bottom_m`` and ``depth_overshoot_top_m``.
 ``turn_time_s``, ``initial_heading_error_deg``
-    3D: first time the heading error to the line of sight is below 5° (a waypoint mission:
-    to the waypoint of each sample), and that error at the start; ``turn_complete_time_s``
-    is the guidance's "turn complete" event (error below its tolerance and turn rate small).
+    3D: first time the heading error to the line of sight is below 5°, and that error at
+    the start; ``turn_complete_time_s`` is the guidance's "turn complete" event (error below
+    its tolerance and turn rate small). A waypoint mission has a turn at each corner: its
+    rows (:func:`leg_turns`, the per-waypoint figures) give each leg's, from the leg's start
+    to the waypoint of the leg; the top-level keys sum them up over every corner:
+    ``turn_time_s`` the slowest turn, ``turn_time_mean_s`` their mean (of the turns that
+    completed; the first corner's alone before), ``initial_heading_error_deg`` still the
+    error at the start, to the first waypoint.
 ``cylinder_entry_time_s`` (3D), ``target_reached_time_s`` (2D)
     The end of the transit: entering the proximity cylinder, reaching the target (None if it
     did not happen).
@@ -56,7 +61,8 @@ if TYPE_CHECKING:
     from glider_ros.model.simulate import MissionResult
     from glider_ros.model.track import MissionTrack
 
-__all__ = ["TURN_ERROR_DEG", "closest_approach", "euler_series", "mission_metrics"]
+__all__ = ["TURN_ERROR_DEG", "closest_approach", "euler_series", "leg_rows", "leg_turns",
+           "mission_metrics"]
 
 TURN_ERROR_DEG = 5.0  # issue 4: turn time = first heading error below 5°
 _TRANSIT_MODES = (GlideMode.DOWN, GlideMode.UP, GlideMode.TURN)
@@ -147,6 +153,43 @@ def _depth_overshoot(tr: MissionTrack, d_min: float, d_max: float) -> dict[str, 
             "depth_overshoot_m": max(top, bottom)}
 
 
+def leg_rows(tr: MissionTrack) -> list[tuple[int, int]]:
+    """[first, end) sample rows of each run of one target in the track (a waypoint
+    mission's legs)."""
+    tgt = tr.target_ned
+    ok = np.isfinite(tgt[:, 0])
+    runs: list[tuple[int, int]] = []
+    start = None
+    for i in range(len(tgt)):
+        if not ok[i]:
+            continue
+        if start is None:
+            start = i
+        elif not np.array_equal(tgt[i], tgt[start]):
+            runs.append((start, i))
+            start = i
+    if start is not None:
+        runs.append((start, len(tgt)))
+    return runs
+
+
+def leg_turns(tr: MissionTrack, runs: list[tuple[int, int]]
+              ) -> list[tuple[float | None, float]]:
+    """Per run of rows [a, b) of one target (3D): the turn time (s from the run's first
+    sample until the heading error to that target first falls below ``TURN_ERROR_DEG``;
+    None if it does not in the run) and the heading error at its first sample (deg)."""
+    out: list[tuple[float | None, float]] = []
+    psi = tr.euler[:, 0]
+    for a, b in runs:
+        tgt, pos = tr.target_ned[a], tr.pos_ned[a:b]
+        los = np.arctan2(tgt[1] - pos[:, 1], tgt[0] - pos[:, 0])
+        err = np.abs((los - psi[a:b] + math.pi) % (2.0 * math.pi) - math.pi)
+        ok = np.nonzero(err < math.radians(TURN_ERROR_DEG))[0]
+        out.append((float(tr.t[a + ok[0]] - tr.t[a]) if ok.size else None,
+                    math.degrees(float(err[0]))))
+    return out
+
+
 def _final_target_rows(tr: MissionTrack, final: NDArray[np.float64]) -> slice:
     """The rows of the last run of the target ``final`` (a waypoint mission: its last leg; a
     mission to one target: from the first row with a target)."""
@@ -202,16 +245,20 @@ def mission_metrics(tr: MissionTrack, bounds: tuple[float, float] | None,
             ts = at[i] if tr.target_moves else tgt
             m["surfacing_distance_m"] = float(math.hypot(ps[0] - ts[0], ps[1] - ts[1]))
         if tr.model == "3d":
-            psi = tr.euler[:, 0]
-            # a waypoint mission steers for the waypoint of each sample
-            legs = rows.start is not None and np.isfinite(tr.target_ned[:rows.start, 0]).any()
-            steer = tr.target_ned if legs else at
-            first = int(np.argmax(np.isfinite(tr.target_ned[:, 0]))) if legs else 0
-            los = np.arctan2(steer[..., 1] - pos[:, 1], steer[..., 0] - pos[:, 0])
-            err = np.abs((los - psi + math.pi) % (2.0 * math.pi) - math.pi)
-            ok = np.nonzero(err < math.radians(TURN_ERROR_DEG))[0]
-            m["turn_time_s"] = float(t[ok[0]] - t[0]) if ok.size else None
-            m["initial_heading_error_deg"] = math.degrees(float(err[first]))
+            # a waypoint mission (a leg before the last): a turn at each corner
+            if rows.start is not None and np.isfinite(tr.target_ned[:rows.start, 0]).any():
+                turns = leg_turns(tr, leg_rows(tr))
+                done = [turn for turn, _ in turns if turn is not None]
+                m["turn_time_s"] = max(done) if done else None
+                m["turn_time_mean_s"] = float(np.mean(done)) if done else None
+                m["initial_heading_error_deg"] = turns[0][1]
+            else:
+                psi = tr.euler[:, 0]
+                los = np.arctan2(at[..., 1] - pos[:, 1], at[..., 0] - pos[:, 0])
+                err = np.abs((los - psi + math.pi) % (2.0 * math.pi) - math.pi)
+                ok = np.nonzero(err < math.radians(TURN_ERROR_DEG))[0]
+                m["turn_time_s"] = float(t[ok[0]] - t[0]) if ok.size else None
+                m["initial_heading_error_deg"] = math.degrees(float(err[0]))
             m["turn_complete_time_s"] = _first(tr, "turn_complete")
             m["cylinder_entry_time_s"] = _first(tr, "cylinder_entered")
         else:

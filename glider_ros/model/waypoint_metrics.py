@@ -12,6 +12,10 @@ guidance's target after it saw the sample): each run of one target is a leg. Per
     proximity cylinder, its first SURFACING sample); None if it did not.
 ``within_radius``
     ``closest_approach_m <= arrival_radius_m``.
+``turn_time_s``, ``initial_heading_error_deg``
+    The turn at the leg's corner: s from the leg's first sample until the heading error to
+    its waypoint is below 5° (None if not within the leg), and that error at its first
+    sample (:func:`glider_ros.model.metrics.leg_turns`).
 ``surfacings``, ``surfacing_distances_m``
     The surfacings for a fix while the waypoint was active (the glider came afloat: the
     first sample of a run at depth exactly 0, the surface phase's) and at each the horizontal
@@ -29,31 +33,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from glider_ros.model.guidance import MissionState
-from glider_ros.model.metrics import closest_approach
+from glider_ros.model.metrics import closest_approach, leg_rows, leg_turns
 from glider_ros.model.mission import Leg
 from glider_ros.model.outcome import Outcome
 from glider_ros.model.track import MissionTrack
 
 __all__ = ["leg_ends", "leg_rows", "legs_from_text", "legs_to_text", "waypoint_metrics"]
-
-
-def leg_rows(tr: MissionTrack) -> list[tuple[int, int]]:
-    """[first, end) sample rows of each run of one target in the track."""
-    tgt = tr.target_ned
-    ok = np.isfinite(tgt[:, 0])
-    runs: list[tuple[int, int]] = []
-    start = None
-    for i in range(len(tgt)):
-        if not ok[i]:
-            continue
-        if start is None:
-            start = i
-        elif not np.array_equal(tgt[i], tgt[start]):
-            runs.append((start, i))
-            start = i
-    if start is not None:
-        runs.append((start, len(tgt)))
-    return runs
 
 
 def leg_ends(tr: MissionTrack) -> NDArray[np.float64]:
@@ -71,6 +56,7 @@ def waypoint_metrics(tr: MissionTrack, legs: Sequence[Leg]) -> list[dict[str, An
     runs = leg_rows(tr)
     t0 = float(tr.t[0]) if len(tr.t) else 0.0
     surfacing = np.nonzero(tr.mission_state == MissionState.SURFACING)[0]
+    turns = leg_turns(tr, runs)
     for k, (a, b) in enumerate(runs):
         leg = legs[k] if k < len(legs) else None
         tgt = tr.target_ned[a]
@@ -96,6 +82,7 @@ def waypoint_metrics(tr: MissionTrack, legs: Sequence[Leg]) -> list[dict[str, An
             "closest_approach_point_ned": p,
             "reached_time_s": reached,
             "within_radius": None if radius is None else bool(d <= radius),
+            "turn_time_s": turns[k][0], "initial_heading_error_deg": turns[k][1],
             "surfacings": len(surfaced), "surfacing_distances_m": surfaced,
         })
     return out
