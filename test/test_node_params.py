@@ -159,3 +159,24 @@ def test_lockstep_nodes_run_on_the_stamps_not_on_clock(tmp_path: Path) -> None:
         for name in names[1:]:
             assert params[f'/**/{name}']['ros__parameters']['use_sim_time'] is not lockstep
         assert 'use_sim_time' not in params['/**/simulator']['ros__parameters']
+
+
+def test_nodes_of_one_process_date_discovery_from_its_first_node(ros_env: dict[str, str]) -> None:
+    """Nodes composed in one process share its DDS participant, made with the first node:
+    ``created`` (from when the simulator's look for another /clock counts) is the first
+    node's for every later one, so glider-composed builds the simulator last and the look
+    runs while the others are built."""
+    script = ('import sys, time, rclpy\n'
+              'from glider_ros.nodes.controller import ControllerNode\n'
+              'from glider_ros.nodes.guidance import GuidanceNode\n'
+              'rclpy.init(args=sys.argv)\n'
+              'first = ControllerNode()\n'
+              'time.sleep(0.3)\n'
+              'later = GuidanceNode()\n'
+              'print(later.created == first.created, time.monotonic() - later.created >= 0.3)\n')
+    files = [config_dir() / 'slocum_3d.yaml', config_dir() / 'scenarios' / 'aligned_3d.yaml']
+    out = subprocess.run([sys.executable, '-c', script, '--ros-args',
+                          *[a for f in files for a in ('--params-file', str(f))],
+                          '-p', 'lockstep:=true'], env=ros_env, capture_output=True,
+                         text=True, timeout=120)
+    assert out.stdout.split() == ['True', 'True'], out.stderr

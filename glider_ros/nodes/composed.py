@@ -34,7 +34,8 @@ DEFAULT = ('simulator', 'controller', 'guidance')
 
 
 def main(args: list[str] | None = None) -> int:
-    """Entry point of ``glider-composed`` / ``ros2 run glider_ros composed``."""
+    """Entry point of ``glider-composed`` / ``ros2 run glider_ros composed``: 2 for arguments
+    refused, else the process ends in :func:`~glider_ros.ros.node_params.run_nodes`."""
     argv = sys.argv if args is None else args
     parser = OneLineParser(prog='glider-composed', description=__doc__.split('\n')[0])
     # choices checked here: Python 3.11's argparse refuses an empty '*' list with choices
@@ -50,7 +51,11 @@ def main(args: list[str] | None = None) -> int:
     if unknown:
         parser.error(f'unknown node {unknown[0]!r} (choose from {", ".join(sorted(NODES))})')
     names = list(dict.fromkeys(own.nodes or DEFAULT))
-    return run_nodes([NODES[n] for n in names], 'glider-composed', argv)
+    # the simulator last: its look for another /clock (1 s, before it publishes) counts from
+    # the process's participant, made with the first node, so the others are built meanwhile
+    names.sort(key=lambda n: n == 'simulator')
+    run_nodes([NODES[n] for n in names], 'glider-composed', argv)
+    return 0  # not reached
 
 
 if __name__ == '__main__':

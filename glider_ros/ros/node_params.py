@@ -510,6 +510,10 @@ TIMEOUT_PARAMS = tuple(
     for f in dataclasses.fields(Timeouts))
 
 
+#: monotonic s of the first GliderNode of each context (id): its participant's creation
+_PARTICIPANT_SINCE: dict[int, float] = {}
+
+
 class GliderNode(Node):
     """A glider node in namespace ``/glider``: scenario and own parameters declared and read.
 
@@ -535,8 +539,9 @@ class GliderNode(Node):
 
     def __init__(self, name: str, params: Sequence[NodeParam]) -> None:
         super().__init__(name, namespace='/glider')
-        #: monotonic s when the node (its DDS participant) was made: discovery runs from here
-        self.created = time.monotonic()
+        #: monotonic s since when this process's DDS participant exists (made with the first
+        #: node of the context: nodes composed in one process share it): discovery runs from here
+        self.created = _PARTICIPANT_SINCE.setdefault(id(self.context), time.monotonic())
         if 'use_sim_time' not in self._parameter_overrides and self.SIM_TIME_DEFAULT:
             self.set_parameters([Parameter('use_sim_time', value=True)])
         #: set by a node that must stop (one line, exit status 2; see run_node)
