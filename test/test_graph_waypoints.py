@@ -267,15 +267,18 @@ def test_follow_waypoints_action(graph: Graph, tester: ActionTester, ros_env: di
 
     # Ctrl-C of glider-target --waypoints --wait cancels the goal it waits on (as ros2 action
     # send_goal does; the goal flew on, unsaid, before)
-    def interrupted(before: Callable[[], None]) -> None:
-        """Ctrl-C of a --wait of mission ``ok`` once ``before`` returned, then its end."""
+    def interrupted(before: Callable[[], None], signals: int = 1) -> None:
+        """Ctrl-C (``signals`` of them, 0.05 s apart) of a --wait of mission ``ok`` once
+        ``before`` returned, then its end."""
         n = len(tester.status)
         waiting = subprocess.Popen([*TARGET, '--waypoints', str(ok), '--wait'], env=ros_env,
                                    stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         try:
             assert waiting.stdout.readline() == 'accepted: one, 1 waypoints\n'
             before()
-            waiting.send_signal(signal.SIGINT)
+            for k in range(signals):
+                time.sleep(0.05 * (k > 0))
+                waiting.send_signal(signal.SIGINT)
             _, err = waiting.communicate(timeout=60)
         finally:
             if waiting.poll() is None:
@@ -298,6 +301,9 @@ def test_follow_waypoints_action(graph: Graph, tester: ActionTester, ros_env: di
     # at once: a CI run's Ctrl-C came before the cancel was set up (exit 130, unsaid, the
     # mission flying on); the glider dives again from the surface
     interrupted(lambda: None)
+    # Ctrl-C pressed again while the cancel goes out: still one line and 130 (a SIGINT inside
+    # rclpy's take of a message, or in the cancel, was a RuntimeError traceback, exit 1)
+    interrupted(lambda: None, signals=5)
 
 
 def test_target_waypoints_bad_file_one_line(tmp_path: Path) -> None:

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 import re
+import signal
 import sys
 import time
 
@@ -224,23 +225,39 @@ def _send_mission(node: object, executor: SingleThreadedExecutor, plan: object,
     if not wait:
         print(accepted)
         return 0
-    try:  # from the line on: a Ctrl-C right after it cancelled nothing (a CI run)
+    # from the line on a Ctrl-C only sets a flag, and later ones are ignored to the exit:
+    # raised as KeyboardInterrupt inside rclpy's take of a message (feedback every period),
+    # it came out of spin_once as a RuntimeError ('Unable to convert call argument'), a
+    # traceback and exit 1 (3 of 40 Ctrl-Cs), and a second Ctrl-C during the cancel or the
+    # clean-up cut it short; one right after the line cancelled nothing (a CI run)
+    interrupted: list[int] = []
+
+    def on_sigint(signum: int, _frame: object) -> None:
+        interrupted.append(signum)
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+    previous = signal.signal(signal.SIGINT, on_sigint)
+    try:
         print(accepted, flush=True)
         shown.append(True)
         result = handle.get_result_async()
-        while not result.done():
+        while not result.done() and not interrupted:
             executor.spin_once(timeout_sec=0.1)
-    except KeyboardInterrupt:  # as ros2 action send_goal: Ctrl-C cancels the goal it waits on
-        lines.done()
-        cancel = handle.cancel_goal_async()
-        end = time.monotonic() + 5.0
-        while not cancel.done() and time.monotonic() < end:
-            executor.spin_once(timeout_sec=0.1)
-        said = cancel.done() and len(cancel.result().goals_canceling) > 0
-        print('glider-target: interrupted: ' + ('the mission is cancelled (the glider climbs '
-              'to the surface and holds)' if said else 'the cancel was not acknowledged: '
-              'the mission may still be flying'), file=sys.stderr)
-        return 130
+        if interrupted:  # as ros2 action send_goal: Ctrl-C cancels the goal it waits on
+            lines.done()
+            cancel = handle.cancel_goal_async()
+            end = time.monotonic() + 5.0
+            while not cancel.done() and time.monotonic() < end:
+                executor.spin_once(timeout_sec=0.1)
+            said = cancel.done() and len(cancel.result().goals_canceling) > 0
+            print('glider-target: interrupted: ' + (
+                'the mission is cancelled (the glider climbs to the surface and holds)'
+                if said else 'the cancel was not acknowledged: the mission may still be '
+                'flying'), file=sys.stderr)
+            return 130
+    finally:
+        if not interrupted:
+            signal.signal(signal.SIGINT, previous)
     lines.done()
     r = result.result().result
     print(f'result: {outcome_text(r)}: {r.message}')
