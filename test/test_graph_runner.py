@@ -27,6 +27,7 @@ from rclpy.context import Context
 from glider_ros.bag import reader
 from glider_ros.bag.analysis import load_series
 from glider_ros.bag.plots import figures
+from glider_ros.cli.mission import INTERRUPTED
 from glider_ros.model.scenario import config_dir
 from glider_ros.ros import qos
 from glider_ros.ros.graph import Graph
@@ -511,6 +512,46 @@ def test_ctrl_c_ends_with_the_flight_s_summary_and_a_complete_bag(
     series = load_series(bag)
     titles = {fig._suptitle.get_text() for fig in figures(series, (10.0, 40.0)).values()}
     assert {t.split(' (it ends')[0] for t in titles} == {'aborted (cancelled): interrupted'}
+
+
+def test_ctrl_c_while_the_graph_starts_or_the_bag_is_analysed(ros_env: dict[str, str],
+                                                             tmp_path: Path) -> None:
+    """A Ctrl-C right as the node processes start, and one while the bag is analysed: one
+    line and exit 130, nothing left running (both gave a KeyboardInterrupt traceback; the
+    second also exited by the signal, -2); after the analysis's, the summary is printed and
+    written, the figures not drawn."""
+    proc = start_mission(ros_env, 'switch_2d', '--runs', str(tmp_path / 'early'))
+    try:
+        wait_for(flying(proc, 1), UP_S, 'the first node process', proc)
+        os.killpg(proc.pid, signal.SIGINT)
+        _out, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert 'Traceback' not in err and proc.returncode in (INTERRUPTED, 4), err
+    assert 'interrupted' in err.strip().splitlines()[-1], err
+    assert not child_processes(proc.pid)
+    runs = tmp_path / 'late'
+    proc = subprocess.Popen([*MISSION, 'switch_2d', '--runs', str(runs)], env=ros_env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    try:
+        assert proc.stderr is not None
+        for line in iter(proc.stderr.readline, ''):
+            if line.startswith('analysing the bag'):
+                os.killpg(proc.pid, signal.SIGINT)
+                break
+        out, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert proc.returncode == INTERRUPTED and 'Traceback' not in err, err
+    assert err.strip().splitlines()[-1].startswith(
+        'glider-mission: interrupted while analysing the bag: the figures are not drawn; '
+        'run glider-analyze '), err
+    assert 'stopped by complete' in out
+    [run] = list(runs.iterdir())
+    assert json.loads((run / 'summary.json').read_text())['stopped_by'] == 'complete'
 
 
 def test_recorder_killed_is_noticed_and_its_bag_recovered(ros_env: dict[str, str],

@@ -179,14 +179,31 @@ def new_run_dir(runs: Path, sc: Scenario, mission_file: Path | None = None,
     return run_dir
 
 
+#: exit status of a Ctrl-C before the flight or during the analysis (a shell's 128 + SIGINT);
+#: one in flight ends the mission, whose outcome gives the status
+INTERRUPTED = 130
+
+
+class AnalysisInterruptedError(RuntimeError):
+    """A Ctrl-C while glider-analyze drew the figures (the summary is written)."""
+
+
+class GraphInterruptedError(RuntimeError):
+    """A Ctrl-C while the node processes started (no mission flown)."""
+
+
 def analyze(bag: Path, out: Path, env: dict[str, str]) -> list[Path]:
     """Run ``glider-analyze`` on the recorded bag; return the files it wrote."""
-    done = subprocess.run([*executable('analyze'), str(bag), '--out', str(out)], env=env,
-                          capture_output=True, text=True)
+    again = f'run glider-analyze {bag} --out {out}'
+    try:
+        done = subprocess.run([*executable('analyze'), str(bag), '--out', str(out)],
+                              env=env, capture_output=True, text=True)
+    except KeyboardInterrupt:  # the child had it too (one process group); it is reaped
+        raise AnalysisInterruptedError(f'interrupted while analysing the bag: the figures are '
+                                       f'not drawn; {again}') from None
     if done.returncode < 0:  # a signal to the whole process group (timeout, a logout)
         raise RuntimeError(f'glider-analyze was stopped ({signal.Signals(-done.returncode).name}'
-                           f'): the figures are not drawn; run glider-analyze {bag} --out '
-                           f'{out}')
+                           f'): the figures are not drawn; {again}')
     if done.returncode != 0:
         raise RuntimeError(f'glider-analyze failed on {bag}:\n{done.stderr.strip()}')
     return [Path(line) for line in done.stdout.split('\n') if line.strip()]
@@ -345,9 +362,12 @@ def run(sc: Scenario, *, lockstep: bool, rtf: float, namespace: str, record: boo
                      recorder=recorder, log_dir=log_dir, composed=composed, plan=plan)
         rclpy.init(args=['glider-mission', '--ros-args', '-r', f'__ns:={namespace}'])
         watch = MissionWatch(sc, namespace, recorder)
-    except BaseException:
+    except BaseException as exc:
         graph.stop()
         rclpy.try_shutdown()
+        if isinstance(exc, KeyboardInterrupt):  # a Ctrl-C while the processes started
+            raise GraphInterruptedError('interrupted while the graph started: no mission '
+                                        'flown') from None
         raise
     executor = EventsExecutor()
     executor.add_node(watch)
@@ -594,6 +614,9 @@ def _main(argv: list[str] | None) -> int:
                           wall_limit=args.wall_limit, log_dir=log_dir,
                           loopback=not args.any_interface, composed=args.composed,
                           plan=plan, every=args.every)
+    except GraphInterruptedError as exc:
+        say(str(exc))
+        return INTERRUPTED
     except RuntimeError as exc:
         say(f'{exc}\n(node logs in {log_dir})')
         return 1
@@ -603,6 +626,7 @@ def _main(argv: list[str] | None) -> int:
     summary['logs'] = None if temp_logs and ok else str(log_dir)
     summary['run_dir'] = str(run_dir) if run_dir else None
     figures: list[Path] = []
+    interrupted = False
     if run_dir is not None:
         with atomic_open(run_dir / 'summary.json', 'w') as f:
             f.write(json.dumps(jsonable(summary), indent=2, default=str) + '\n')
@@ -611,6 +635,9 @@ def _main(argv: list[str] | None) -> int:
                 print('analysing the bag ...', file=sys.stderr)
             try:
                 figures = analyze(Path(summary['bag']), run_dir / 'analysis', dict(os.environ))
+            except AnalysisInterruptedError as exc:
+                say(str(exc))
+                interrupted = True
             except RuntimeError as exc:
                 say(str(exc))
         summary['analysis'] = [str(f) for f in figures]
@@ -618,7 +645,7 @@ def _main(argv: list[str] | None) -> int:
         print(json.dumps(jsonable(summary), indent=2, default=str))
     else:
         _print_summary(summary, sc, figures)
-    return summary['exit_status']
+    return INTERRUPTED if interrupted else summary['exit_status']
 
 
 def _print_summary(summary: dict[str, Any], sc: Scenario, figures: list[Path]) -> None:
