@@ -260,19 +260,26 @@ def check_unknown(node: Node) -> None:
 _CLI_ARGS: list[str] = []
 
 
-def command_line_params(args: Sequence[str]) -> list[tuple[str, str]]:
-    """(name, value text) of each ``-p name:=value`` / ``--param`` of the ``--ros-args``
-    sections of a command line."""
-    out, ros = [], False
+def _ros_args_values(args: Sequence[str], flags: tuple[str, ...]) -> Iterator[str]:
+    """The value after each of ``flags`` in the ``--ros-args`` sections of a command line."""
+    ros = False
     for k, arg in enumerate(args):
         if arg == '--ros-args':
             ros = True
         elif arg == '--':
             ros = False
-        elif ros and arg in ('-p', '--param') and k + 1 < len(args):
-            name, sep, text = args[k + 1].partition(':=')
-            if sep:
-                out.append((name, text))
+        elif ros and arg in flags and k + 1 < len(args):
+            yield args[k + 1]
+
+
+def command_line_params(args: Sequence[str]) -> list[tuple[str, str]]:
+    """(name, value text) of each ``-p name:=value`` / ``--param`` of the ``--ros-args``
+    sections of a command line."""
+    out = []
+    for value in _ros_args_values(args, ('-p', '--param')):
+        name, sep, text = value.partition(':=')
+        if sep:
+            out.append((name, text))
     return out
 
 
@@ -286,15 +293,7 @@ def _yaml_value(text: str) -> Any:
 
 def params_files(args: Sequence[str]) -> list[str]:
     """The ``--params-file`` paths of the ``--ros-args`` sections of a command line."""
-    files, ros = [], False
-    for k, arg in enumerate(args):
-        if arg == '--ros-args':
-            ros = True
-        elif arg == '--':
-            ros = False
-        elif ros and arg == '--params-file' and k + 1 < len(args):
-            files.append(args[k + 1])
-    return files
+    return list(_ros_args_values(args, ('--params-file',)))
 
 
 def check_params_file(path: str) -> None:
