@@ -86,7 +86,8 @@ def plan_from_goal(goal: Goal, enu_frame: str, ned_frame: str, datum: Datum | No
 def goal_from_plan(plan: MissionPlan, datum: Datum | None,
                    band: tuple[float, float] | None = None) -> Goal:
     """The goal that flies ``plan``: waypoints in odom_ned (WGS84 ones converted about
-    ``datum``, or the plan's; without either they go as wgs84 points for the guidance's)."""
+    ``datum``, or the plan's; without either they go as wgs84 points for the guidance's), in
+    the dive band ``band`` (m), else the plan's (none: the guidance's scenario band)."""
     from geometry_msgs.msg import PointStamped
 
     goal = Goal()
@@ -109,6 +110,7 @@ def goal_from_plan(plan: MissionPlan, datum: Datum | None,
     goal.loops = plan.loops
     goal.surfacing = next(k for k, v in SURFACING.items() if v == plan.surfacing.rule)
     goal.surface_every = float(plan.surfacing.every_s)
+    band = band if band is not None else plan.dive_band
     if band is not None:
         goal.d_min, goal.d_max = (float(v) for v in band)
     return goal
