@@ -255,13 +255,14 @@ def test_square_mission_every_waypoint_within_its_radius() -> None:
     assert 3.7 < energy['made_good_km'] < 4.1 and energy['wh_per_km'] < 2.0
     assert res.metrics['initial_heading_error_deg'] < 5.0
     # a turn at each corner: each leg's in its row (90 deg corners after the first), the
-    # top level the slowest and the mean over all (it was the first corner's alone: 0 s)
+    # top level the slowest and the mean over the corners (it was the first leg's alone:
+    # 0 s; then the mean counted that start's 0 s as a corner)
     turns = [r['turn_time_s'] for r in rows]
     assert rows[0]['initial_heading_error_deg'] < 5.0 and turns[0] == 0.0
     assert all(80.0 < r['initial_heading_error_deg'] < 100.0 for r in rows[1:]), rows
     assert all(turn > 0.0 for turn in turns[1:]), turns
     assert res.metrics['turn_time_s'] == max(turns)
-    assert res.metrics['turn_time_mean_s'] == pytest.approx(sum(turns) / len(turns))
+    assert res.metrics['turn_time_mean_s'] == pytest.approx(sum(turns[1:]) / 3)
     assert res.metrics['closest_approach_m'] == pytest.approx(rows[-1]['closest_approach_m'])
     # the action result's closest approaches (the guidance's, sampled every guidance period)
     # are the track's, the last one's spiral included (it stopped at the decision: 9.85 m
@@ -338,3 +339,21 @@ def test_headless_bad_mission_one_line(tmp_path: Path) -> None:
                          timeout=60)
     assert out.returncode == 2 and out.stdout == ''
     assert out.stderr.count('\n') == 1 and 'b_arg end_action: not supported' in out.stderr
+
+
+def test_goal_of_a_plan_carries_its_dive_band(tmp_path: Path) -> None:
+    """The action goal of a mission file flies the file's dive band: glider-target
+    --waypoints sent d_min = d_max = 0 (the guidance's scenario band: a 2-40 m band was
+    flown to 100 m), and the guidance reads the band back from the goal."""
+    from glider_ros.ros.waypoints_action import goal_from_plan, plan_from_goal
+
+    text = SQUARE.read_text()
+    path = tmp_path / 'band.yaml'
+    path.write_text(text.replace('d_max: 100.0', 'd_max: 40.0'))
+    plan = load_mission(path)
+    assert plan.dive_band == (2.0, 40.0)
+    goal = goal_from_plan(plan, None)
+    assert (goal.d_min, goal.d_max) == (2.0, 40.0)
+    assert plan_from_goal(goal, 'odom', 'odom_ned', plan.datum, 50.0)[1] == (2.0, 40.0)
+    goal = goal_from_plan(plan, None, (5.0, 60.0))  # a band given wins
+    assert (goal.d_min, goal.d_max) == (5.0, 60.0)

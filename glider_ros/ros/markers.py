@@ -26,7 +26,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from glider_ros.model.guidance import GuidanceConfig
 from glider_ros.ros import qos
-from glider_ros.ros.conversions import ns_to_stamp
+from glider_ros.ros.conversions import ns_to_stamp, stamp_to_ns
 
 GLIDER_TOPIC = 'glider_markers'
 MISSION_TOPIC = 'mission_markers'
@@ -127,6 +127,7 @@ class MarkerPublisher:
         self._body = glider_body(base_frame)
         self._path: list[Point] = []
         self._next_ns = 0
+        self._next_target_ns = 0  # a moving target is redrawn once per PATH_STEP
         self._start: tuple[float, float, float] | None = None
         self._target: tuple[float, float, float] | None = None
         self._pub_glider = node.create_publisher(MarkerArray, GLIDER_TOPIC, qos.MARKERS)
@@ -147,14 +148,22 @@ class MarkerPublisher:
                                                       path_line(self._frame, self._path)]))
 
     def on_status(self, msg: GuidanceStatus) -> None:
-        """Redraw the mission when guidance reports a new target."""
+        """Redraw the mission when guidance reports a new target: at once with an event
+        (set, re-planned, the next waypoint); one that moves without (drifting with the
+        current: a new one every status) at most once per PATH_STEP of sim time, as the path
+        (a redraw every status filled the latched history faster than a starved recorder
+        took it)."""
         if not msg.target.header.frame_id:
             return  # no target yet
         p = msg.target.point
         target = (p.x, p.y, p.z)
-        if target != self._target and self._start is not None:
-            self._target = target
-            self._publish_mission(msg.header.stamp)
+        t_ns = stamp_to_ns(msg.header.stamp)
+        if target == self._target or self._start is None or (
+                not msg.events and t_ns < self._next_target_ns):
+            return
+        self._target = target
+        self._next_target_ns = t_ns + round(PATH_STEP * 1e9)
+        self._publish_mission(msg.header.stamp)
 
     def _publish_mission(self, stamp: Time) -> None:
         assert self._start is not None
