@@ -29,10 +29,10 @@ Names and definitions:
     the start; ``turn_complete_time_s`` is the guidance's "turn complete" event (error below
     its tolerance and turn rate small). A waypoint mission has a turn at each corner: its
     rows (:func:`leg_turns`, the per-waypoint figures) give each leg's, from the leg's start
-    to the waypoint of the leg; the top-level keys sum them up over every corner:
-    ``turn_time_s`` the slowest turn, ``turn_time_mean_s`` their mean (of the turns that
-    completed; the first corner's alone before), ``initial_heading_error_deg`` still the
-    error at the start, to the first waypoint.
+    to the waypoint of the leg; the top-level keys sum them up over every corner (each
+    leg's start after the first; a one-leg mission: its start): ``turn_time_s`` the slowest
+    turn, ``turn_time_mean_s`` their mean (of the turns that completed),
+    ``initial_heading_error_deg`` still the error at the start, to the first waypoint.
 ``cylinder_entry_time_s`` (3D), ``target_reached_time_s`` (2D)
     The end of the transit: entering the proximity cylinder, reaching the target (None if it
     did not happen).
@@ -248,7 +248,10 @@ def mission_metrics(tr: MissionTrack, bounds: tuple[float, float] | None,
             # a waypoint mission (a leg before the last): a turn at each corner
             if rows.start is not None and np.isfinite(tr.target_ned[:rows.start, 0]).any():
                 turns = leg_turns(tr, leg_rows(tr))
-                done = [turn for turn, _ in turns if turn is not None]
+                # the corners: every leg's start but the mission's (its heading at the start
+                # is initial_heading_error_deg); a one-leg mission has that one only
+                corners = turns[1:] or turns
+                done = [turn for turn, _ in corners if turn is not None]
                 m["turn_time_s"] = max(done) if done else None
                 m["turn_time_mean_s"] = float(np.mean(done)) if done else None
                 m["initial_heading_error_deg"] = turns[0][1]
