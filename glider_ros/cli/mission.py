@@ -500,6 +500,7 @@ def run(sc: Scenario, *, lockstep: bool, rtf: float, namespace: str, record: boo
         'mission': None if plan is None else plan.name,
         'feedback_messages': watch.feedback_count, 'action_result': action_result,
         'mode': 'lockstep' if lockstep else 'real time', 'requested_rtf': rtf,
+        'processes': 'composed' if composed else 'one per node',
         'stopped_by': stopped_by, 'reason': reason, 'died': died, 'notes': notes,
         'wall_time_s': wall,
         'real_time_factor': sim / wall if wall > 0 else None,
@@ -651,9 +652,10 @@ def _main(argv: list[str] | None) -> int:
 def _print_summary(summary: dict[str, Any], sc: Scenario, figures: list[Path]) -> None:
     what = f'scenario {sc.name}' if summary['mission'] is None else \
         f'mission {summary["mission"]} over {sc.name}'
-    print(f'{what} ({sc.info.model}) through the graph, {summary["mode"]}: stopped by '
-          f'{summary["stopped_by"]} after {summary["wall_time_s"]:.1f} s wall, real-time '
-          f'factor {summary["real_time_factor"] or 0:.0f}x')
+    graph = ', composed' if summary['processes'] == 'composed' else ''
+    print(f'{what} ({sc.info.model}) through the graph, {summary["mode"]}{graph}: stopped by '
+          f'{summary["stopped_by"]} after {summary["wall_time_s"]:.1f} s of flight (wall), '
+          f'real-time factor {summary["real_time_factor"] or 0:.0f}x')
     if summary['reason']:
         print(f'reason: {summary["reason"]}')
     for note in summary['notes']:

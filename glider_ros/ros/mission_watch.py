@@ -314,8 +314,10 @@ class MissionWatch(Node):
         z = math.nan if latest is None else latest[1][2]  # X3: NED, down
         rtf = t / wall if wall > 0 else 0.0
         fb = self.feedback
-        leg = '' if fb is None else (f'leg {fb.leg + 1} {fb.waypoint_name or fb.waypoint_index} '
-                                     f'ETA {fb.eta:6.0f} s  ')
+        # legs 0-based, as the feedback, the events and the waypoint table count them; no
+        # leg nor ETA once the mission is complete
+        leg = '' if fb is None or self._state == MissionState.COMPLETE else (
+            f'leg {fb.leg} {fb.waypoint_name or fb.waypoint_index} ETA {fb.eta:6.0f} s  ')
         # a glide schedule has no target: no distance to show
         distance = f'distance {dist:7.1f} m  ' if math.isfinite(dist) else ''
         return (f't {t:7.1f} s  depth {z:6.1f} m  {leg}{distance}'
