@@ -233,6 +233,44 @@ def test_progress_line_of_a_schedule_shows_no_distance(ros_env: dict[str, str]) 
         rclpy.try_shutdown(context=context)
 
 
+def test_progress_line_counts_legs_from_0_and_summary_says_composed(
+        ros_env: dict[str, str], capsys: pytest.CaptureFixture[str]) -> None:
+    """The live line said 'leg 1' for the feedback's leg 0 (the events, the table and
+    glider-target count from 0) and an ETA once the mission was complete; the summary's
+    first line said 'lockstep' for a composed run, and 'after 40 s wall' of the flight."""
+    from glider_msgs.action import FollowWaypoints
+
+    from glider_ros.cli.mission import _print_summary
+    from glider_ros.model.scenario import load_scenario
+    from glider_ros.ros.mission_watch import MissionWatch
+
+    context = Context()
+    rclpy.init(context=context, domain_id=int(ros_env['ROS_DOMAIN_ID']))
+    try:
+        sc = load_scenario('aligned_3d')
+        watch = MissionWatch(sc, '/glider', context=context)
+        watch.create_publisher(GuidanceStatus, 'guidance_status', qos.STATUS)
+        watch.feedback = FollowWaypoints.Feedback(leg=0, waypoint_name='A', eta=120.0)
+        watch._on_status(GuidanceStatus(mission_state=GuidanceStatus.STATE_TRANSIT))
+        assert 'leg 0 A ETA    120 s' in watch.progress_line(10.0)
+        watch._on_status(GuidanceStatus(mission_state=GuidanceStatus.STATE_COMPLETE))
+        line = watch.progress_line(10.0)
+        assert 'leg' not in line and 'ETA' not in line, line
+        watch.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)
+    summary = {'mission': None, 'mode': 'lockstep', 'processes': 'composed',
+               'stopped_by': 'complete', 'wall_time_s': 40.2, 'real_time_factor': 61.0,
+               'reason': '', 'notes': [], 'metrics': {}}
+    try:
+        _print_summary(summary, sc, [])
+    except KeyError:
+        pass  # the metrics lines need a whole summary: the first line is printed before
+    first = capsys.readouterr().out.splitlines()[0]
+    assert first == ('scenario aligned_3d (3d) through the graph, lockstep, composed: stopped '
+                     'by complete after 40.2 s of flight (wall), real-time factor 61x'), first
+
+
 def test_watch_reads_the_samples_from_their_bytes_and_refuses_bad_ones(
         ros_env: dict[str, str]) -> None:
     """The watch reads odom, internal_state and setpoint from their CDR bytes (deserializing
