@@ -310,6 +310,7 @@ def test_watch_reads_the_samples_from_their_bytes_and_refuses_bad_ones(
         watch._raw_odom.extend([serialize_message(bad), b'\x00\x01\x00\x00'])
         watch._raw_internal.append(b'\x00\x01')
         sp = GlideSetpoint(mode=GlideSetpoint.MODE_DOWN, xi_d=-0.4)
+        sp.header.frame_id = 'base_link_frd'
         sp.header.stamp = ns_to_stamp(100_000_000)
         watch._raw_setpoints.extend([serialize_message(sp), b''])
         assert watch.t_last == 0.0  # the latest is no message: refused, none before it read

@@ -107,17 +107,6 @@ def odometry_pose_twist_cdr(data: bytes, finite: bool = False) -> tuple[int, lis
     return stamp, out
 
 
-def setpoint_mode_cdr(data: bytes) -> tuple[int, int, float]:
-    """Stamp (ns), mode and ξ_d (rad) of a serialized glider_msgs/GlideSetpoint, read from its
-    CDR bytes (not checked); ConversionError if ``data`` cannot be one."""
-    with _cdr('glider_msgs/GlideSetpoint'):
-        c = CdrReader(data)
-        stamp, _ = c.header()
-        mode = c.uint8()
-        (xi_d,) = c.float64s(1)
-    return stamp, mode, xi_d
-
-
 # ---------------------------------------------------------------- frames
 
 def ned_to_enu(p: Sequence[float]) -> tuple[float, float, float]:

@@ -36,7 +36,7 @@ from glider_ros.ros.conversions import (
     internal_state_cdr,
     made_estimate_from_msg,
     odometry_pose_twist_cdr,
-    setpoint_mode_cdr,
+    setpoint_from_cdr,
     stamp_to_ns,
 )
 from glider_ros.ros.graph import missing
@@ -235,14 +235,10 @@ class MissionWatch(Node):
         """(stamp ns, X3[:13]) of a serialized odom sample, read from its CDR bytes; None
         (refused, counted) if it is not one or not finite."""
         try:
-            stamp, pose = odometry_pose_twist_cdr(data)
+            return odometry_pose_twist_cdr(data, finite=True)
         except ConversionError as exc:
             self._refuse(f'odom: {exc}')
             return None
-        if not all(map(math.isfinite, pose)):
-            self._refuse('odom: a pose or twist not finite')
-            return None
-        return stamp, pose
 
     def _latest(self) -> tuple[int, list[float]] | None:
         """(stamp ns, X3[:13]) of the latest odom sample received, read once (the flight
@@ -272,7 +268,8 @@ class MissionWatch(Node):
             self._masses[stamp] = (internal.r_p, internal.m_b)
         for data in self._raw_setpoints:
             try:
-                self._setpoints.append(setpoint_mode_cdr(data))
+                stamp, sp = setpoint_from_cdr(data)
+                self._setpoints.append((stamp, int(sp.mode), sp.xi_d))
             except ConversionError as exc:
                 self._refuse(f'setpoint: {exc}')
         self._raw_odom.clear()
