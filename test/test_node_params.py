@@ -54,6 +54,14 @@ NODE_ONLY = [  # a timeout set that breaks an ordering rule (docs/CONTRACT.md, "
     ('guidance', '    stall_repair: 2.0\n', 'timeouts: DDS heartbeat (3 s) < stall_repair'),
     # aligned_3d flies the truth: the navigator has nothing to do
     ('navigator', '    lockstep: true\n', 'no onboard navigation'),
+    # a value that makes no sense is refused with the allowed range, not run on silently
+    ('simulator', '    real_time_factor: 0.0\n',
+     'parameter real_time_factor: 0.0 (as fast as the graph allows) needs lockstep:=true; '
+     'in real time give a value in (0, 1000]'),
+    ('simulator', '    max_speed: 0.0\n', 'parameter max_speed: 0.0 is outside (0, 1000] '),
+    ('simulator', '    max_rate: .nan\n', 'parameter max_rate: nan is outside (0, 1000] '),
+    ('guidance', '    status_period: -1.0\n', 'parameter status_period: -1.0 is outside '
+     '[0, 3600] '),
 ]
 
 

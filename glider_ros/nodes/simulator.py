@@ -108,14 +108,14 @@ from glider_ros.ros.timing import Action, Do, SimState, StepGate
 
 PARAMS = (
     NodeParam('lockstep', False, 'wait each control period for the command stamped for it'),
-    NodeParam('real_time_factor', 1.0, 'sim seconds per wall second [-]; in lockstep '
-              '0 = as fast as the graph allows', 0.0, 1000.0),
+    NodeParam('real_time_factor', 1.0, 'sim seconds per wall second [-]; 0 = as fast as '
+              'the graph allows, lockstep only', 0.0, 1000.0),
     NodeParam('idle_period', 0.1, 'wall period of the state republished while waiting for a '
               'mission [s]', 0.01, 10.0),
     NodeParam('max_speed', MAX_SPEED, 'speed above which the state counts as diverged [m/s]',
-              0.0, 1e3),
+              0.0, 1e3, low_open=True),
     NodeParam('max_rate', MAX_RATE, 'body rate above which the state counts as diverged [rad/s]',
-              0.0, 1e3),
+              0.0, 1e3, low_open=True),
     NodeParam('battery_period', 1.0, 'sim time between battery samples [s] (rounded to '
               'control periods; 0 = every period)', 0.0, 3600.0),
     NodeParam('odom_frame', 'odom', 'world frame id of odom (ENU)'),
@@ -144,8 +144,10 @@ class SimulatorNode(GliderNode):
         self._claim = ClockClaim(self.get_fully_qualified_name(), time.time_ns())
         p = self.params
         rtf: float = p['real_time_factor']
-        if rtf == 0.0 and not self.lockstep:
-            rtf = 1.0
+        if rtf == 0.0 and not self.lockstep:  # a real-time graph has no "as fast as it can"
+            raise GliderConfigError('parameter real_time_factor: 0.0 (as fast as the graph '
+                                    'allows) needs lockstep:=true; in real time give a value '
+                                    'in (0, 1000]')
         self.max_speed, self.max_rate = p['max_speed'], p['max_rate']
         self.odom_frame, self.base_frame = p['odom_frame'], p['base_frame']
         # the model is built while discovery looks for another /clock publisher (that wait

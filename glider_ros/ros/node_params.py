@@ -79,7 +79,8 @@ _TYPE_WORDS = {
 class NodeParam:
     """A node's own parameter (not from the model's sections).
 
-    ``low``/``high`` give a FloatingPointRange or IntegerRange (inclusive) when set.
+    ``low``/``high`` give a FloatingPointRange or IntegerRange (inclusive) when set;
+    ``low_open`` excludes ``low`` itself (a speed limit of 0 would call any state diverged).
     """
 
     name: str
@@ -88,6 +89,21 @@ class NodeParam:
     low: float | None = None
     high: float | None = None
     read_only: bool = True
+    low_open: bool = False
+
+    def range_text(self) -> str:
+        """The allowed values, as the refusal names them: ``(0, 1000]``, ``>= 0.01``."""
+        return _range_text(self.low, self.high, self.low_open)
+
+
+def _range_text(low: float | None, high: float | None, low_open: bool = False) -> str:
+    if low is None and high is None:
+        return 'any finite value'
+    if high is None:
+        return f"{'>' if low_open else '>='} {low:g}"
+    if low is None:
+        return f'<= {high:g}'
+    return f"{'(' if low_open else '['}{low:g}, {high:g}]"
 
 
 def _ros_type(annotation: Any) -> tuple[Parameter.Type, bool]:
@@ -122,8 +138,9 @@ def _descriptor(name: str, ptype: Parameter.Type, description: str, read_only: b
 
 
 def _declare(node: Node, name: str, ptype: Parameter.Type, desc: ParameterDescriptor,
-             default: Any = None) -> Any:
-    """Declare one parameter and return its value (None: not given and no default)."""
+             default: Any = None, allowed: str | None = None) -> Any:
+    """Declare one parameter and return its value (None: not given and no default);
+    ``allowed`` names the range in a refusal (default: the descriptor's)."""
     try:
         if default is None:
             param = node.declare_parameter(name, ptype, desc)
@@ -136,13 +153,23 @@ def _declare(node: Node, name: str, ptype: Parameter.Type, desc: ParameterDescri
                 f'parameter {name}: expected {_TYPE_WORDS.get(ptype, ptype.name)}, got '
                 f'{given.type_.name.lower()} {given.value!r}') from None
         if given is not None and isinstance(exc, InvalidParameterValueException):
-            raise GliderConfigError(f'parameter {name}: {given.value!r} is out of range '
+            allowed = allowed or _descriptor_range(desc)
+            raise GliderConfigError(f'parameter {name}: {given.value!r} is outside {allowed} '
                                     f'({desc.description})') from None
         raise GliderConfigError(f'parameter {name}: {exc}') from None
     if param.type_ == Parameter.Type.NOT_SET:
         return None
     value = param.value
     return list(value) if ptype == Parameter.Type.DOUBLE_ARRAY else value
+
+
+def _descriptor_range(desc: ParameterDescriptor) -> str:
+    """The range of a descriptor as :func:`_range_text` writes it (unbounded ends left out)."""
+    ranges = desc.floating_point_range or desc.integer_range
+    if not ranges:
+        return 'the allowed range'
+    low, high = ranges[0].from_value, ranges[0].to_value
+    return _range_text(None if low <= -2**62 else low, None if high >= 2**62 else high)
 
 
 def declare_scenario(node: Node) -> Scenario:
@@ -223,13 +250,14 @@ def declare_node_parameters(node: Node, params: Sequence[NodeParam]) -> dict[str
     for p in params:
         ptype = Parameter.Type.from_parameter_value(p.default)
         desc = _descriptor(p.name, ptype, p.description, p.read_only, p.low, p.high)
-        value = _declare(node, p.name, ptype, desc, p.default)
+        value = _declare(node, p.name, ptype, desc, p.default, p.range_text())
         if isinstance(value, float) and not math.isfinite(value):
-            raise GliderConfigError(f'parameter {p.name}: must be finite, got {value} '
-                                    f'({p.description})')
-        if (p.low is not None and value < p.low) or (p.high is not None and value > p.high):
-            raise GliderConfigError(f'parameter {p.name}: {value} is outside '
-                                    f'[{p.low}, {p.high}] ({p.description})')
+            raise GliderConfigError(f'parameter {p.name}: must be finite, got {value}, allowed '
+                                    f'{p.range_text()} ({p.description})')
+        if ((p.low is not None and (value < p.low or (p.low_open and value == p.low)))
+                or (p.high is not None and value > p.high)):
+            raise GliderConfigError(f'parameter {p.name}: {value!r} is outside '
+                                    f'{p.range_text()} ({p.description})')
         out[p.name] = value
     check_unknown(node)
     return out
