@@ -11,8 +11,8 @@ from pathlib import Path
 import pytest
 
 from glider_ros.cli.trim import main
-from glider_ros.model.equilibria import spiral_glide
-from glider_ros.model.params import load_vehicle
+from glider_ros.model.equilibria import spiral_glide, straight_glide
+from glider_ros.model.params import GliderConfigError, load_vehicle
 
 REPO = Path(__file__).resolve().parent.parent
 ROGUE = str(REPO / 'config' / 'rogue_2d.yaml')
@@ -73,7 +73,7 @@ def _run(*args: str) -> subprocess.CompletedProcess[str]:
     ((SLOCUM, '--xi', '30', '--speed', '0.3', '--roll', '85'),
      'glider-trim: error: no steady spiral found at xi = 30.00 deg with roll 85.00 deg'),
     ((ROGUE, '--xi', '-30', '--speed', '0.3', '--r-p3', 'nan'),
-     'glider-trim: error: movable-mass position r_P3 must be a finite length (got nan m)'),
+     "glider-trim: error: argument --r-p3: expected a finite number (m), got 'nan'"),
     ((ROGUE, '--xi', '-30', '--speed', '1e9'),
      'glider-trim: error: speed V = 1e+09 m/s needs a ballast m_b = 3.935e+18 kg, outside '
      '0 .. 11.22 kg'),
@@ -86,6 +86,46 @@ def test_bad_input_one_line_exit_2(args: tuple[str, ...], message: str) -> None:
     assert proc.stdout == ''
     lines = proc.stderr.splitlines()
     assert len(lines) == 1 and lines[0].startswith(message)
+
+
+@pytest.mark.parametrize(('option', 'value', 'want'), [
+    ('--speed', 'inf', 'a finite number > 0 (m/s)'),  # said "must be > 0 (got inf)"
+    ('--speed', 'nan', 'a finite number > 0 (m/s)'),
+    ('--speed', '-0.3', 'a finite number > 0 (m/s)'),
+    ('--speed', '0', 'a finite number > 0 (m/s)'),
+    ('--ballast', 'nan', 'a finite number (kg)'),  # said "nan kg is outside 0 .. 11.22 kg"
+    ('--xi', 'inf', 'a finite number (deg)'),  # said "glide angle inf deg: feasible ..."
+    ('--roll', 'nan', 'a finite number (deg)'),  # said "roll / offset must be finite"
+    ('--r-p2', 'inf', 'a finite number (m)'),
+])
+def test_bad_number_names_the_option(option: str, value: str, want: str,
+                                     capsys: pytest.CaptureFixture[str]) -> None:
+    """Every bad number: one line naming the option, what it takes and what was given."""
+    args = {'--xi': '-30', '--speed': '0.3', option: value}
+    argv = [ROGUE, *[a for kv in args.items() for a in kv]]
+    if option == '--ballast':
+        argv.remove('--speed')
+        argv.remove('0.3')
+    with pytest.raises(SystemExit) as stop:
+        main(argv)
+    assert stop.value.code == 2
+    err = capsys.readouterr().err.splitlines()
+    assert err == [f"glider-trim: error: argument {option}: expected {want}, got {value!r} "
+                   '(see --help)'], err
+
+
+@pytest.mark.parametrize(('kwargs', 'message'), [
+    ({'V': math.inf}, 'speed V must be a finite number > 0 m/s (got inf)'),
+    ({'V': -0.3}, 'speed V must be > 0 m/s (got -0.3)'),
+    ({'m_b': math.nan}, 'ballast m_b must be a finite number in 0 .. 11.22 kg (got nan)'),
+    ({'V': 0.3, 'xi': math.nan}, 'glide angle xi must be a finite number (got nan)'),
+])
+def test_model_refusal_wording(kwargs: dict[str, float], message: str) -> None:
+    """The library's words for the same values (a caller without the command line)."""
+    xi = kwargs.pop('xi', math.radians(-30.0))
+    with pytest.raises(GliderConfigError) as err:
+        straight_glide(load_vehicle(ROGUE), xi, **kwargs)
+    assert str(err.value) == message
 
 
 def test_help() -> None:

@@ -10,7 +10,7 @@ import argparse
 import json
 import math
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 from glider_ros.cli.output import OneLineParser, pipe_safe
 from glider_ros.model.equilibria import (
@@ -40,23 +40,40 @@ later ones (a list, empty for one file). Exit status 2 on a bad file or an infea
 """
 
 
+def _number(unit: str, positive: bool = False) -> Callable[[str], float]:
+    """argparse type: a finite number (``positive``: > 0) of ``unit``; a refusal says what
+    was expected and what was given (``--speed inf``, ``nan``, ``-0.3``, ``0``)."""
+    want = f"a finite number{' > 0' if positive else ''} ({unit})"
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected {want}, got {text!r}") from None
+        if not math.isfinite(value) or (positive and not value > 0.0):
+            raise argparse.ArgumentTypeError(f"expected {want}, got {text!r}")
+        return value
+    return parse
+
+
 def _parser() -> argparse.ArgumentParser:
     p = OneLineParser(prog=PROG, description=__doc__.split("\n\n")[0],
                 epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("vehicle", nargs="+", metavar="PARAMS_FILE",
                    help="ROS 2 parameter file(s) with a 'vehicle:' section, e.g. "
                         "config/slocum_3d.yaml; later files override earlier ones")
-    p.add_argument("--xi", type=float, required=True, metavar="DEG",
+    p.add_argument("--xi", type=_number("deg"), required=True, metavar="DEG",
                    help="glide path angle xi_d in degrees, + up, - down")
     speed = p.add_mutually_exclusive_group(required=True)
-    speed.add_argument("--speed", type=float, metavar="M_S", help="speed V_d in m/s")
-    speed.add_argument("--ballast", type=float, metavar="KG", help="ballast m_bd in kg")
+    speed.add_argument("--speed", type=_number("m/s", positive=True), metavar="M_S",
+                       help="speed V_d in m/s")
+    speed.add_argument("--ballast", type=_number("kg"), metavar="KG", help="ballast m_bd in kg")
     turn = p.add_mutually_exclusive_group()
-    turn.add_argument("--roll", type=float, metavar="DEG",
+    turn.add_argument("--roll", type=_number("deg"), metavar="DEG",
                       help="spiral glide at this roll angle phi_d in degrees")
-    turn.add_argument("--r-p2", type=float, metavar="M",
+    turn.add_argument("--r-p2", type=_number("m"), metavar="M",
                       help="spiral glide with this lateral movable-mass offset r_P2 in m")
-    p.add_argument("--r-p3", type=float, default=0.04, metavar="M",
+    p.add_argument("--r-p3", type=_number("m"), default=0.04, metavar="M",
                    help="fixed vertical movable-mass position r_P3 in m (default 0.04)")
     p.add_argument("--json", action="store_true", help="print JSON instead of text")
     return p

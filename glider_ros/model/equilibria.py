@@ -151,6 +151,8 @@ def angle_of_attack(xi: float, veh: Vehicle) -> float:
     GliderConfigError
         ξ outside the range of eqs. 3.8/3.9.
     """
+    if not math.isfinite(xi):
+        raise GliderConfigError(f"glide angle xi must be a finite number (got {xi})")
     if not (math.isfinite(xi) and abs(xi) < 0.5 * math.pi) or xi == 0.0:
         raise GliderConfigError(f"glide angle {math.degrees(xi):.3f} deg: {_feasible_text(veh)}")
     t = math.tan(xi)
@@ -209,7 +211,9 @@ def straight_glide(veh: Vehicle, xi: float, *, V: float | None = None,  # noqa: 
     alpha = angle_of_attack(xi, veh)
     factor = _lift_drag_factor(veh, xi, alpha)
     if V is not None:
-        if not (math.isfinite(V) and V > 0.0):
+        if not math.isfinite(V):
+            raise GliderConfigError(f"speed V must be a finite number > 0 m/s (got {V})")
+        if not V > 0.0:
             raise GliderConfigError(f"speed V must be > 0 m/s (got {V})")
         m0 = factor * V * V / veh.g  # eq. 3.11
         m_b = m0 + veh.m_b_neutral
@@ -218,7 +222,10 @@ def straight_glide(veh: Vehicle, xi: float, *, V: float | None = None,  # noqa: 
                 f"speed V = {V:g} m/s needs a ballast m_b = {m_b:.4g} kg, outside 0 .. "
                 f"{veh.m:g} kg (the displaced fluid m): no glide of this vehicle")
         return _straight(veh, xi, alpha, V, m_b, r_p3)
-    if not 0.0 <= m_b <= veh.m:  # also refuses NaN
+    if not math.isfinite(m_b):
+        raise GliderConfigError(f"ballast m_b must be a finite number in 0 .. {veh.m:g} kg "
+                                f"(got {m_b})")
+    if not 0.0 <= m_b <= veh.m:
         raise GliderConfigError(f"ballast m_b = {m_b} kg is outside 0 .. {veh.m:g} kg (the "
                                 "displaced fluid m)")
     m0 = veh.excess_mass(m_b)
@@ -306,7 +313,8 @@ def spiral_glide(
     straight = straight_glide(veh, xi, V=V, m_b=m_b, r_p3=r_p3)
     target = phi if phi is not None else r_p2
     if not math.isfinite(target):
-        raise GliderConfigError(f"roll / offset must be finite (got {target})")
+        what = "roll phi" if phi is not None else "lateral movable-mass offset r_P2"
+        raise GliderConfigError(f"{what} must be a finite number (got {target})")
     if phi is not None and abs(phi) >= 0.5 * math.pi:
         raise GliderConfigError(f"roll {math.degrees(phi):.1f} deg: |phi| must be < 90 deg")
     if target == 0.0:
