@@ -18,9 +18,10 @@ from builtin_interfaces.msg import Time
 from glider_msgs.msg import GlideSetpoint, GuidanceStatus
 from rclpy.qos import QoSProfile
 from rclpy.serialization import serialize_message
-from std_msgs.msg import Header
+from std_msgs.msg import Header, String
 
-from glider_ros.bag.analysis import load_series, mission_metrics
+from glider_ros.bag.analysis import depth_bounds, load_series, mission_metrics
+from glider_ros.bag.mission_info import info_to_text, scenario_custom_data
 from glider_ros.bag.plots import figures, plot_all
 from glider_ros.bag.qos import qos_to_dict
 from glider_ros.bag.writer import BagWriter
@@ -61,12 +62,14 @@ def flown(tmp_path_factory: pytest.TempPathFactory) -> tuple[MissionPlan, Scenar
 
 
 def _write_bag(tmp_path: Path, flown: tuple[MissionPlan, Scenario, Any],
-               waypoints: str | None) -> tuple[Path, dict]:
+               waypoints: str | None, info: list[str] | None = None) -> tuple[Path, dict]:
     """The bag of the headless run of PLAN; ``waypoints`` the custom_data entry (None:
     none, the plans on mission_legs / mission_path instead, as the guidance publishes
-    them: a first plan, a target that replaced it, the mission's plan)."""
+    them: a first plan, a target that replaced it, the mission's plan). ``info``: no
+    custom_data at all (a recorder of a hand-started graph) and these mission_info
+    messages of the guidance instead."""
     plan, sc, res = flown
-    bag = tmp_path / 'bag'
+    bag = tmp_path / ('bag' if info is None else 'hand_bag')
     qos = [qos_to_dict(QoSProfile(depth=10))]
     every = round(sc.timing.guidance_period / sc.timing.control_period)
     # what glider-mission gives its recorder, with the waypoints entry under test
@@ -75,7 +78,14 @@ def _write_bag(tmp_path: Path, flown: tuple[MissionPlan, Scenario, Any],
         del custom['waypoints'], custom['mission']
     else:
         custom['waypoints'] = waypoints
+    if info is not None:
+        custom = {}
     with BagWriter(bag, custom_data=custom) as w:
+        if info is not None:
+            topic = w.add_topic('/glider/mission_info', 'std_msgs/msg/String',
+                                [qos_to_dict(ros_qos.PLAN)])
+            for k, text in enumerate(info):
+                w.write(topic, serialize_message(String(data=text)), 1_500_000_000 * NS + k)
         if waypoints is None:
             latched = [qos_to_dict(ros_qos.PLAN)]
             path = w.add_topic('/glider/mission_path', 'nav_msgs/msg/Path', latched)
@@ -153,6 +163,22 @@ def test_bag_waypoints_from_the_guidance_plan_messages(tmp_path: Path, flown: tu
         assert a['closest_approach_m'] == pytest.approx(b['closest_approach_m'], abs=0.05)
         assert a['reached_time_s'] == pytest.approx(b['reached_time_s'], abs=1e-6)
         assert a['arrival_radius_m'] == 40.0
+
+
+def test_hand_recorded_bag_analyses_as_the_runners(tmp_path: Path, flown: tuple) -> None:
+    """A bag with no custom_data (any recorder of a hand-started graph) but the guidance's
+    mission_info messages: the same series entries and metrics (depth bounds, overshoots,
+    energy) as the bag glider-mission's recorder writes; the last message's band is the one
+    flown. Before, such a bag had no depth bounds: no dive band in figures or metrics."""
+    sc = flown[1]
+    runner, _ = _write_bag(tmp_path, flown, None)
+    first = info_to_text(scenario_custom_data(sc, (5.0, 50.0)))  # a band replaced since
+    hand, _ = _write_bag(tmp_path, flown, None, [first, info_to_text(scenario_custom_data(sc))])
+    ref, ours = load_series(runner), load_series(hand)
+    assert ours.custom_data == ref.custom_data
+    assert depth_bounds(ours) == (sc.guidance.d_min, sc.guidance.d_max) == (2.0, 100.0)
+    metrics = mission_metrics(ours)
+    assert metrics == mission_metrics(ref) and 'depth_overshoot_m' in metrics
 
 
 def test_plan_messages_of_the_guidance() -> None:

@@ -147,7 +147,8 @@ def test_vehicle_file_figures_are_the_defaults() -> None:
 
 
 def test_bag_energy_figures_from_custom_data() -> None:
-    from glider_ros.bag.analysis import energy_custom_data, energy_from_custom_data
+    from glider_ros.bag.analysis import energy_from_custom_data
+    from glider_ros.bag.mission_info import energy_custom_data
 
     cfg = EnergyConfig(hotel_power_diving=0.7, end_below=0.2)
     assert energy_from_custom_data(energy_custom_data(cfg, 9.8)) == (cfg, 9.8, "bag")

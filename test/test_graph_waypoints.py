@@ -29,6 +29,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 
+from glider_ros.bag.analysis import depth_bounds, load_series
 from glider_ros.bag.reader import read_topics
 from glider_ros.cli.analyze import main as analyze_main
 from glider_ros.model.mission import apply_mission, load_mission
@@ -330,7 +331,9 @@ def test_hand_started_waypoint_mission_bag_has_its_waypoints(
     """Nodes started by hand with a recorder of their own, the mission from glider-target
     --waypoints --wait, then glider-analyze BAG: the per-waypoint figures from the plan the
     guidance published on mission_legs (before, no waypoints at all: they reached the
-    analysis only in glider-mission's custom_data), the plan on mission_path in odom ENU."""
+    analysis only in glider-mission's custom_data), the plan on mission_path in odom ENU;
+    the goal's dive band from the guidance's mission_info (before, no depth bounds: no band
+    in the figures nor overshoot metrics)."""
     sc = load_scenario('aligned_3d')
     for name in ('simulator', 'controller', 'guidance'):
         extra = ('real_time_factor:=0.0',) if name == 'simulator' else ()
@@ -360,8 +363,12 @@ def test_hand_started_waypoint_mission_bag_has_its_waypoints(
     assert codes['recorder'] == 0, codes
     analysis = tmp_path / 'analysis'
     assert analyze_main([str(bag), '--out', str(analysis)]) == 0
-    rows = json.loads((analysis / 'metrics.json').read_text())['waypoints']
+    metrics = json.loads((analysis / 'metrics.json').read_text())
+    rows = metrics['waypoints']
     assert [r['name'] for r in rows] == ['A', 'B'], rows
+    series = load_series(bag)
+    assert depth_bounds(series) == (2.0, 15.0), series.custom_data
+    assert metrics['depth_overshoot_m'] is not None and series.custom_data['model'] == '3d'
     assert all(r['within_radius'] and r['reached_time_s'] is not None for r in rows), rows
     assert [r['arrival_radius_m'] for r in rows] == [25.0, 25.0]
     assert (analysis / 'waypoints.png').is_file()

@@ -8,11 +8,10 @@ of :func:`glider_ros.model.metrics.mission_metrics` (the same set as the headles
 mission runner: the outcome is the guidance status', the events follow from its mission
 states and set-point modes) plus the bag's extras: ``dives``, ``ballast_pumped_kg``
 (∫|ṁ_b| dt) and ``mass_travel_m`` (path length of r_P); the ``depth_overshoot_*`` metrics when
-the bag's ``custom_data`` carries ``d_min``/``d_max``; ``energy`` (by consumer, Wh per km,
-endurance: :mod:`glider_ros.model.energy`) with the figures the bag's ``custom_data``
-carries (:func:`energy_custom_data`; a bag without them: the defaults, said in
-``energy.energy_figures``); with the navigator's topics (``nav/odom``, ``nav/current``,
-``gps/fix``) the navigation metrics of the headless loop and the estimate's error
+the bag carries ``d_min``/``d_max``; ``energy`` (by consumer, Wh per km, endurance:
+:mod:`glider_ros.model.energy`) with the figures the bag carries (a bag without them: the
+defaults, said in ``energy.energy_figures``); with the navigator's topics (``nav/odom``,
+``nav/current``, ``gps/fix``) the navigation metrics of the headless loop and the estimate's error
 (:func:`navigation_metrics`); a waypoint mission's per-waypoint figures, its legs from the
 ``custom_data`` ``waypoints`` or else the guidance's last ``mission_legs`` message. The
 metrics are the mission's: the samples up to its first
@@ -22,6 +21,10 @@ status reported. A bag that ends before the guidance reported COMPLETE has the o
 mission runner wrote into its ``custom_data`` when it stopped the run (``stopped_by``,
 ``stop_reason``: :func:`stop_custom_data`; Ctrl-C: ``aborted``, ``cancelled``), as its
 summary has; a bag without them ``none`` unless its last status decided one.
+
+What the bag "carries" besides its messages (:mod:`glider_ros.bag.mission_info`): its
+metadata.yaml ``custom_data`` (glider-mission's recorder), over the entries of the guidance's
+last ``mission_info`` message (any recorder of a hand-started graph).
 
 Speed: only the four topics used are read, chunk by chunk (:func:`reader.read_topics`), and
 of each message only the fields used (:class:`reader.CdrReader`), not a full decode.
@@ -45,6 +48,7 @@ from numpy.typing import NDArray
 
 from glider_ros.atomic import atomic_open
 from glider_ros.bag import reader
+from glider_ros.bag.mission_info import MISSION_INFO_TOPIC, info_from_text
 from glider_ros.model import metrics
 from glider_ros.model.current_metrics import current_metrics
 from glider_ros.model.energy import EnergyConfig, energy_metrics
@@ -358,6 +362,7 @@ def load_series(bag: str | os.PathLike[str]) -> MissionSeries:
                          and n.endswith('/battery')), default=None)
     ctd_topic = min((n for n, rec in topics.items() if rec.type == CTD), default=None)
     legs_topic = _topic(topics, STRING, '/mission_legs')
+    info_topic = _topic(topics, STRING, f'/{MISSION_INFO_TOPIC}')
     feedback_topic = _topic(topics, FEEDBACK, '/follow_waypoints/_action/feedback')
     goal_topic = _topic(topics, GOAL_STATUS, '/follow_waypoints/_action/status')
     nav_topics = (_topic(topics, ODOMETRY, '/nav/odom'),
@@ -365,13 +370,14 @@ def load_series(bag: str | os.PathLike[str]) -> MissionSeries:
                   _topic(topics, NAV_SAT_FIX, '/gps/fix'))
     raw = reader.read_topics(bag, [n for n in (*chosen.values(), current_topic,
                                                battery_topic, ctd_topic, *nav_topics,
-                                               feedback_topic, goal_topic, legs_topic)
+                                               feedback_topic, goal_topic, legs_topic, info_topic)
                                    if n is not None])
     nav_odom, nav_current, fixes = (raw.get(n or '', reader.TopicData()) for n in nav_topics)
     nav_rows = [_read_nav_odometry(d) for d in nav_odom.data]
     est_rows = [_read_current_estimate(d) for d in nav_current.data]
     fix_rows = [_read_fix(d) for d in fixes.data]
-    custom = reader.summary(bag).custom_data
+    custom = {**_mission_info(raw.get(info_topic or '', reader.TopicData())),
+              **reader.summary(bag).custom_data}  # the runner's entries win
     waypoints = custom.get('waypoints')
     plans = raw.get(legs_topic or '', reader.TopicData())
     if waypoints is None and plans.data:  # the guidance's plan: the last one recorded
@@ -479,6 +485,16 @@ def load_series(bag: str | os.PathLike[str]) -> MissionSeries:
         feedback=np.asarray([r[1] for r in fb_rows], dtype=float).reshape(-1, 8),
         feedback_goal=np.asarray([goals[r[2]] for r in fb_rows], dtype=np.int64),
         goal_status=goal_status)
+
+
+def _mission_info(data: reader.TopicData) -> dict[str, str]:
+    """The entries of the guidance's last ``mission_info`` message (a bag any recorder made
+    of a hand-started graph: the depth band and the rest that glider-mission's custom_data
+    carries, :mod:`glider_ros.bag.mission_info`); none recorded: {}."""
+    if not data.data:
+        return {}
+    data.sort()
+    return info_from_text(reader.CdrReader(data.data[-1]).string())
 
 
 def stop_custom_data(stopped_by: str, stop: OutcomeReason) -> dict[str, str]:
@@ -686,14 +702,6 @@ def dead_reckoning_errors(s: MissionSeries) -> list[float]:
         true_n, true_e = (float(np.interp(t, s.t, s.pos_ned[:, i])) for i in range(2))
         out.append(math.hypot(fix_n - r_n - true_n, fix_e - r_e - true_e))
     return out
-
-
-def energy_custom_data(cfg: EnergyConfig, gravity: float) -> dict[str, str]:
-    """The ``custom_data`` entries that carry a mission's energy figures into its bag (so
-    that the analysis needs the bag alone): ``energy`` (JSON of the ``energy:`` section) and
-    ``gravity`` (m/s²)."""
-    return {'energy': json.dumps(dataclasses.asdict(cfg), sort_keys=True),
-            'gravity': repr(gravity)}
 
 
 def energy_from_custom_data(custom: dict[str, str]) -> tuple[EnergyConfig, float, str]:

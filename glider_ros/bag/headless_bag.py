@@ -17,7 +17,7 @@ from rclpy.qos import QoSProfile
 from rclpy.serialization import serialize_message
 from std_msgs.msg import Header
 
-from glider_ros.bag.analysis import energy_custom_data
+from glider_ros.bag.mission_info import energy_custom_data
 from glider_ros.bag.qos import qos_to_dict
 from glider_ros.bag.writer import BagWriter
 from glider_ros.model.ctd import CTDSample

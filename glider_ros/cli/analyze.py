@@ -3,7 +3,9 @@
 Reads only the bag. Depth bounds, surface depth, model and scenario come from the bag's
 metadata.yaml ``custom_data`` (``d_min``, ``d_max``, ``surface_depth``, ``model``,
 ``scenario``, written by the mission runner through the recorder's ``custom_data``
-parameter); ``--depth-bounds`` / ``--surface-depth`` supply or override them. The target
+parameter), else from the guidance's last ``mission_info`` message recorded (the same
+entries: a bag of a hand-started graph); ``--depth-bounds`` / ``--surface-depth`` supply or
+override them. The target
 is the one the guidance reports in its status.
 
 Every file is written to a temporary file in the output directory and renamed into place: a
@@ -67,8 +69,9 @@ def main(argv: list[str] | None = None) -> int:
         return refuse(PROG, err)
     bounds = tuple(args.depth_bounds) if args.depth_bounds else depth_bounds(series)
     if bounds is None:
-        print('glider-analyze: the bag carries no depth bounds (custom_data d_min/d_max); '
-              'pass --depth-bounds to draw them', file=sys.stderr)
+        print('glider-analyze: the bag carries no depth bounds (custom_data d_min/d_max, or a '
+              'mission_info message of the guidance); pass --depth-bounds to draw them',
+              file=sys.stderr)
     try:
         metrics = mission_metrics(series, surface_depth=args.surface_depth, bounds=bounds)
         out = _out_dir(bag, args.out)

@@ -50,8 +50,9 @@ from rclpy.validate_namespace import validate_namespace
 
 from glider_ros.atomic import atomic_open
 from glider_ros.bag import reader
-from glider_ros.bag.analysis import energy_custom_data, stop_custom_data
+from glider_ros.bag.analysis import stop_custom_data
 from glider_ros.bag.metadata import BagSummary, write_metadata_file
+from glider_ros.bag.mission_info import scenario_custom_data
 from glider_ros.cli.output import (
     LiveLine,
     OneLineParser,
@@ -108,24 +109,16 @@ def recorder_available() -> bool:
 
 
 def recorder_custom_data(sc: Scenario, plan: MissionPlan | None = None) -> list[str]:
-    """``key=value`` strings the bag carries for glider-analyze (metadata.yaml custom_data);
-    with a waypoint mission its name (``mission``) and legs (one pass, ``waypoints``)."""
-    g = sc.guidance
-    energy = [f'{k}={v}' for k, v in energy_custom_data(sc.energy, sc.vehicle.g).items()]
+    """``key=value`` strings the bag carries for glider-analyze (metadata.yaml custom_data):
+    the scenario's (:func:`~glider_ros.bag.mission_info.scenario_custom_data`, which the
+    guidance also publishes on ``mission_info``), with a waypoint mission its name
+    (``mission``) and legs (one pass, ``waypoints``)."""
     legs = []
     if plan is not None:  # the figures' titles name the mission, the base scenario second
         start = sc.initial.position_ned[:2]
         one = itertools.islice(plan.route(sc.datum, start), len(plan.waypoints))
         legs = [f'mission={plan.name}', f'waypoints={legs_to_text(list(one))}']
-    datum = [] if sc.datum is None else [  # the odom origin on WGS84 (glider-export)
-        f'datum_latitude_deg={sc.datum.latitude_deg!r}',
-        f'datum_longitude_deg={sc.datum.longitude_deg!r}', f'datum_height={sc.datum.height!r}']
-    drifts = ['target_drifts=true'] if sc.current is not None and sc.current.target_drifts \
-        else []  # the status's target moves with the water: metrics measure to it
-    nav = [f'navigation={sc.navigation.source}'] if sc.navigation.onboard else []
-    return [f'scenario={sc.name}', f'model={sc.info.model}', f'd_min={g.d_min!r}',
-            f'd_max={g.d_max!r}', f'surface_depth={g.surface_depth!r}',
-            f'cylinder_radius={g.cylinder_radius!r}', *energy, *legs, *datum, *drifts, *nav]
+    return [*(f'{k}={v}' for k, v in scenario_custom_data(sc).items()), *legs]
 
 
 def recorder_command(bag: Path, sc: Scenario, namespace: str, node_name: str,

@@ -13,8 +13,11 @@ frame, or outside the operating area (horizontal distance from the ``odom`` orig
 ``accepted=false`` and the reason; topic: one logged error) and the mission in flight goes on
 untouched.  A new target during a mission re-plans from where the glider is.
 
-Publishes the waypoint plan of each accepted goal on ``mission_path`` (nav_msgs/Path) and
-``mission_legs`` (std_msgs/String), latched (docs/CONTRACT.md), and ``setpoint`` every
+Publishes what a bag needs besides its messages for the analysis (the dive band in effect,
+surface depth, model, energy figures ...: :mod:`glider_ros.bag.mission_info`) on
+``mission_info`` (std_msgs/String, JSON, latched) at its start and when a mission changes
+the dive band, the waypoint plan of each accepted goal on ``mission_path`` (nav_msgs/Path)
+and ``mission_legs`` (std_msgs/String), latched (docs/CONTRACT.md), and ``setpoint`` every
 guidance period of a mission:
 - real time: on a timer on sim time (``timing.guidance_period``) from the latest ``odom``;
 - lockstep: on the ``odom`` sample t_k with k % guidance_every == 0, once per sample, so the
@@ -62,6 +65,7 @@ from rclpy.task import Future
 from sensor_msgs.msg import BatteryState, FluidPressure
 from std_msgs.msg import String
 
+from glider_ros.bag.mission_info import MISSION_INFO_TOPIC, info_to_text, scenario_custom_data
 from glider_ros.model.guidance import MissionState, Setpoint
 from glider_ros.model.mission import Leg, route_problems
 from glider_ros.model.outcome import Outcome, OutcomeReason
@@ -137,6 +141,9 @@ class GuidanceNode(GliderNode):
         self._sp: Setpoint | None = None  # the latest set-point (debug log of its changes)
         watch_period = min(WATCH_PERIOD, self.timeouts.controller_timeout / 4)
         self.controller_watch = ControllerWatch(self.timeouts, watch_period, time.monotonic())
+        self.pub_info = self.create_publisher(String, MISSION_INFO_TOPIC, qos.PLAN)
+        self._info: tuple[float, float] | None = None  # the dive band mission_info says
+        self._publish_info()
         self.pub_sp = self.create_publisher(GlideSetpoint, 'setpoint', qos.SETPOINT)
         self.pub_status = self.create_publisher(GuidanceStatus, 'guidance_status', qos.STATUS)
         # the current estimate the guidance flies (moving water only), odom ENU
@@ -399,6 +406,7 @@ class GuidanceNode(GliderNode):
         self._finish_goal('preempted by a new target', (Outcome.ABORTED,
                                                         OutcomeReason.CANCELLED))
         self.guidance.set_target(t, p, x)
+        self._publish_info()
         if isinstance(self.guidance, WaypointGuidance) and self._planned:
             self._publish_plan(t, x, [])  # a target replaced the waypoint plan
         self._last_k = -1
@@ -480,6 +488,7 @@ class GuidanceNode(GliderNode):
         replan = self.guidance.mission_state in _ACTIVE
         policy = plan.surfacing.navigation(self.sc.navigation).policy
         self.guidance.set_mission(t, plan.route(), x, band, policy if policy.active else None)
+        self._publish_info()
         self._publish_plan(t, x, list(itertools.islice(plan.route(), len(plan.waypoints))))
         self._last_k = -1
         self.controller_watch.reset()
@@ -492,6 +501,16 @@ class GuidanceNode(GliderNode):
         result, end = await self._goal_done
         getattr(handle, end)()
         return result
+
+    def _publish_info(self) -> None:
+        """Publish ``mission_info`` (latched) when the dive band in effect is not the one it
+        last said (the first time: at the start)."""
+        cfg = self.guidance.cfg
+        band = (cfg.d_min, cfg.d_max)
+        if band != self._info:
+            self._info = band
+            self.pub_info.publish(String(data=info_to_text(scenario_custom_data(self.sc,
+                                                                                band))))
 
     def _publish_plan(self, t: float, x: tuple[float, ...], legs: list[Leg]) -> None:
         north, east, _ = self.model.ned(x)
