@@ -605,3 +605,33 @@ def test_recorder_killed_is_noticed_and_its_bag_recovered(ros_env: dict[str, str
     assert doc['wall_time_s'] < 60.0
     info = reader.summary(Path(doc['bag']))  # complete: metadata.yaml and MCAP summaries
     assert {t.name: t.message_count for t in info.topics}['/glider/odom'] > 10
+
+
+def test_target_from_outside_is_said_in_the_summary(ros_env: dict[str, str],
+                                                     tmp_path: Path) -> None:
+    """A set_target (glider-target) sent from outside while glider-mission flies: the run's
+    summary and summary.json say when and to what the target changed (it re-planned the
+    mission without a word); stopped by Ctrl-C a few sim seconds later."""
+    runs = tmp_path / 'runs'
+    proc = start_mission(ros_env, str(short_scenario(tmp_path / 'sc.yaml')), '--runs',
+                         str(runs), '--rtf', '2', '--no-analyze')
+    probe = Probe(ros_env)
+    try:
+        wait_for(flying(proc, 4), UP_S, 'the nodes', proc)
+        probe.wait_sim_time(4.0, proc)
+        sent = subprocess.run([PYTHON, '-m', 'glider_ros.cli.target', '120.0', '0.0', '20.0'],
+                              env=ros_env, capture_output=True, text=True, timeout=120)
+        assert sent.returncode == 0 and 're-planned at t = ' in sent.stdout, sent
+        t_sent = float(sent.stdout.split('re-planned at t = ')[1].split(' s')[0])
+        probe.wait_sim_time(t_sent + 4.0, proc)
+        os.kill(proc.pid, signal.SIGINT)
+        code, doc, err = finish(proc, 120)
+    finally:
+        probe.close()
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert code == 4 and doc['stopped_by'] == 'interrupted', err
+    note = f'target changed from outside at t = {t_sent:.1f} s to (120, 0, 20) m NED'
+    assert note in doc['notes'], doc['notes']
+    [run] = list(runs.iterdir())
+    assert note in json.loads((run / 'summary.json').read_text())['notes']

@@ -457,6 +457,7 @@ def run(sc: Scenario, *, lockstep: bool, rtf: float, namespace: str, record: boo
     if lost:
         notes.append(f'the recorder lost {sum(lost.values())} message(s): ' + ', '.join(
             f'{topic} {n}' for topic, n in lost.items()))
+    notes += watch.outside  # a set_target or goal the runner did not send
     stop = STOP_REASONS.get(stopped_by, OutcomeReason.CANCELLED)
     if stopped_by == 'simulator_halted' and watch.halted is not None:
         stop = halt_stop(watch.halted)  # an empty battery, or any other halt

@@ -54,6 +54,23 @@ RECORDED_TOPICS = ('/clock', 'odom', 'internal_state', 'actuator_cmd', 'setpoint
                    'battery')
 
 
+#: the guidance's status message of a new target or goal during a mission (the runner sends
+#: its own before the mission: "mission started at ...")
+REPLANNED = 're-planned '
+
+
+def outside_change(message: str) -> str | None:
+    """The summary's note for a guidance status ``message`` that says a target (``re-planned
+    at t = 812.5 s to (300, 40, 0) m NED``) or goal (``...: 3 waypoints``) re-planned the
+    mission in flight: the runner sends one target or goal before the mission, so any such
+    re-plan came from outside; None for any other message."""
+    if not message.startswith(REPLANNED):
+        return None
+    what = message.removeprefix(REPLANNED)
+    kind = 'mission' if what.endswith(' waypoints') else 'target'
+    return f'{kind} changed from outside {what}'
+
+
 class MissionWatch(Node):
     """Waits for the graph, sends the target, keeps the samples and the mission status.
 
@@ -95,6 +112,9 @@ class MissionWatch(Node):
         self._setpoints: list[tuple[int, int, float]] = []  # (stamp ns, mode, ξ_d rad)
         self._statuses: list[GuidanceStatus] = []
         self.status: GuidanceStatus | None = None
+        #: the re-plans the runner did not ask for (a set_target or goal from outside), as
+        #: the summary's notes say them (:func:`outside_change`)
+        self.outside: list[str] = []
         self.halted: str | None = None  # the simulator's reason once it stopped integrating
         #: the controller's word while it flies without guidance (its /diagnostics), or None
         self.guidance_lost: str | None = None
@@ -183,6 +203,10 @@ class MissionWatch(Node):
             self._refuse(f'guidance_status with mission_state {msg.mission_state} / mode '
                          f'{msg.mode} outside the enums')
             return
+        if msg.message != (self.status.message if self.status is not None else None):
+            note = outside_change(msg.message)
+            if note is not None:
+                self.outside.append(note)
         self.status = msg
         self._statuses.append(msg)
         if state == MissionState.COMPLETE and self._state != MissionState.COMPLETE:
