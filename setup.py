@@ -9,25 +9,26 @@ from setuptools.command.install_scripts import install_scripts
 
 PACKAGE = 'glider_ros'
 
-# name -> entry point; docs/CONTRACT.md "Executables"
+# name -> entry point (glider_ros/entry.py: imports the command's module, then runs its
+# main()); docs/CONTRACT.md "Executables"
 EXECUTABLES = {
-    'simulator': 'glider_ros.nodes.simulator:main',
-    'controller': 'glider_ros.nodes.controller:main',
-    'guidance': 'glider_ros.nodes.guidance:main',
-    'navigator': 'glider_ros.nodes.navigator:main',
-    'recorder': 'glider_ros.nodes.recorder:main',
-    'composed': 'glider_ros.nodes.composed:main',
-    'doctor': 'glider_ros.cli.doctor:main',
-    'trim': 'glider_ros.cli.trim:main',
-    'headless': 'glider_ros.cli.headless:main',
-    'mission': 'glider_ros.cli.mission:main',
-    'replay': 'glider_ros.cli.replay:main',
-    'analyze': 'glider_ros.cli.analyze:main',
-    'recover': 'glider_ros.cli.recover:main',
-    'target': 'glider_ros.cli.target:main',
-    'current-file': 'glider_ros.cli.current_file:main',
-    'sweep': 'glider_ros.cli.sweep:main',
-    'export': 'glider_ros.cli.export:main',
+    'simulator': 'glider_ros.entry:simulator',
+    'controller': 'glider_ros.entry:controller',
+    'guidance': 'glider_ros.entry:guidance',
+    'navigator': 'glider_ros.entry:navigator',
+    'recorder': 'glider_ros.entry:recorder',
+    'composed': 'glider_ros.entry:composed',
+    'doctor': 'glider_ros.entry:doctor',
+    'trim': 'glider_ros.entry:trim',
+    'headless': 'glider_ros.entry:headless',
+    'mission': 'glider_ros.entry:mission',
+    'replay': 'glider_ros.entry:replay',
+    'analyze': 'glider_ros.entry:analyze',
+    'recover': 'glider_ros.entry:recover',
+    'target': 'glider_ros.entry:target',
+    'current-file': 'glider_ros.entry:current_file',
+    'sweep': 'glider_ros.entry:sweep',
+    'export': 'glider_ros.entry:export',
 }
 
 # `glider-<name>` is the command on a venv's PATH (the only console scripts, so no bare

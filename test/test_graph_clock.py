@@ -139,14 +139,23 @@ def test_stopped_nodes_leave_the_domain_at_once(node_process: Callable[..., obje
         time.sleep(0.05)
     assert _others(probe) == {'simulator', 'guidance'}
     guidance.wait_for_output('waiting for a target', UP_S)
+    sim.wait_for_output('simulator up', UP_S)
     # a goal in flight (its handle holds the action server: a server left undestroyed kept
-    # the guidance's participant on the graph)
+    # the guidance's participant on the graph); refused until guidance has the simulator's
+    # first odom ('no odom received yet'), which may come after both said they were up
     plan = load_mission(config_dir() / 'missions' / 'square_1km.yaml')
     action = ActionClient(probe, FollowWaypoints, '/glider/follow_waypoints')
     assert action.wait_for_server(UP_S)
-    future = action.send_goal_async(goal_from_plan(plan, None))
-    probe.executor.spin_until_future_complete(future, UP_S)
-    assert future.result() is not None and future.result().accepted
+    deadline = time.monotonic() + UP_S
+    while True:
+        future = action.send_goal_async(goal_from_plan(plan, None))
+        probe.executor.spin_until_future_complete(future, UP_S)
+        handle = future.result()
+        assert handle is not None
+        if handle.accepted or time.monotonic() > deadline:
+            break
+        time.sleep(0.2)
+    assert handle.accepted, guidance.output()
     assert sim.stop() == 0, sim.output()
     assert guidance.stop() == 0, guidance.output()
     gone = time.monotonic() + 3.0

@@ -185,10 +185,13 @@ class GraphInterruptedError(RuntimeError):
     """A Ctrl-C while the node processes started (no mission flown)."""
 
 
-def analyze(bag: Path, out: Path, env: dict[str, str]) -> list[Path]:
-    """Run ``glider-analyze`` on the recorded bag; return the files it wrote."""
+def analyze(bag: Path, out: Path, env: dict[str, str], announce: bool = True) -> list[Path]:
+    """Run ``glider-analyze`` on the recorded bag (``announce``: say so on stderr first);
+    return the files it wrote."""
     again = f'run glider-analyze {bag} --out {out}'
-    try:
+    try:  # from the announcement on: a Ctrl-C right after the line is read is the analysis's
+        if announce:
+            print('analysing the bag ...', file=sys.stderr, flush=True)
         done = subprocess.run([*executable('analyze'), str(bag), '--out', str(out)],
                               env=env, capture_output=True, text=True)
     except KeyboardInterrupt:  # the child had it too (one process group); it is reaped
@@ -350,15 +353,23 @@ def run(sc: Scenario, *, lockstep: bool, rtf: float, namespace: str, record: boo
     os.environ.update(env)  # this process's own participant, before rclpy.init
     recorder = f'recorder_{os.getpid()}' if record and bag is not None else None
     graph = Graph(env, log_dir)
+    initialized = False
     try:  # the nodes first: this process's participant and watch are made while they start
         _start_graph(graph, sc, lockstep=lockstep, rtf=rtf, namespace=namespace, bag=bag,
                      recorder=recorder, log_dir=log_dir, composed=composed, plan=plan)
         rclpy.init(args=['glider-mission', '--ros-args', '-r', f'__ns:={namespace}'])
+        initialized = True
         watch = MissionWatch(sc, namespace, recorder)
     except BaseException as exc:
+        # a Ctrl-C while the processes started; after rclpy.init, rclpy's handler shuts the
+        # context down instead, and the watch's node then fails ("error creating node: the
+        # given context is not valid", which ended the run as an error, exit 1)
+        interrupted = isinstance(exc, KeyboardInterrupt) or (
+            initialized and isinstance(exc, (RuntimeError, ExternalShutdownException))
+            and not rclpy.ok())
         graph.stop()
         rclpy.try_shutdown()
-        if isinstance(exc, KeyboardInterrupt):  # a Ctrl-C while the processes started
+        if interrupted:
             raise GraphInterruptedError('interrupted while the graph started: no mission '
                                         'flown') from None
         raise
@@ -626,10 +637,9 @@ def _main(argv: list[str] | None) -> int:
         with atomic_open(run_dir / 'summary.json', 'w') as f:
             f.write(json.dumps(jsonable(summary), indent=2, default=str) + '\n')
         if summary['bag'] and not args.no_analyze and summary['stopped_by'] != 'recorder_lost':
-            if not args.json:
-                print('analysing the bag ...', file=sys.stderr)
             try:
-                figures = analyze(Path(summary['bag']), run_dir / 'analysis', dict(os.environ))
+                figures = analyze(Path(summary['bag']), run_dir / 'analysis', dict(os.environ),
+                                  announce=not args.json)
             except AnalysisInterruptedError as exc:
                 say(str(exc))
                 interrupted = True

@@ -47,11 +47,16 @@ class NodeExitedError(RuntimeError):
         super().__init__(f'{node.name} {node.exit_text()} {what}:\n{node.explain()}')
 
 
-def _parent_death_hook(parent: int, sig: int) -> Callable[[], None]:
-    """preexec_fn: ``sig`` to this child when ``parent`` dies (also if it already did)."""
+def _child_hook(parent: int, sig: int) -> Callable[[], None]:
+    """preexec_fn of a node process: a SIGINT pending from before it had its own session is
+    dropped and SIGINT unblocked (:meth:`Graph.start` forks with it blocked); ``sig`` to the
+    child when ``parent`` dies (also if it already did)."""
     prctl = _LIBC.prctl if _LIBC is not None else None
 
     def hook() -> None:
+        handler = signal.signal(signal.SIGINT, signal.SIG_IGN)  # discards a pending one
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+        signal.signal(signal.SIGINT, handler)
         if prctl is not None:
             prctl(_PR_SET_PDEATHSIG, sig)
         if os.getppid() != parent:  # the parent died before the request took effect
@@ -183,9 +188,18 @@ class Graph:
         with open(log, 'wb') as out:
             kwargs: dict[str, Any] = {'stdout': out, 'stderr': subprocess.STDOUT}
             kwargs.update(popen)
-            proc = subprocess.Popen(
-                list(cmd), env=dict(self.env if env is None else env), start_new_session=True,
-                preexec_fn=_parent_death_hook(os.getpid(), signal.SIGTERM), **kwargs)
+            # SIGINT blocked while forking: a Ctrl-C to our process group that reached the
+            # child before it had its own session interrupted Python's at-fork hooks there
+            # (random's reseed: "Exception ignored ... KeyboardInterrupt" on our stderr);
+            # ours is delivered when the mask is lifted, the child's dropped (_child_hook)
+            mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+            try:
+                proc = subprocess.Popen(
+                    list(cmd), env=dict(self.env if env is None else env),
+                    start_new_session=True,
+                    preexec_fn=_child_hook(os.getpid(), signal.SIGTERM), **kwargs)
+            finally:
+                signal.pthread_sigmask(signal.SIG_SETMASK, mask)
         node = GraphNode(name, proc, log)
         self.nodes[name] = node
         return node

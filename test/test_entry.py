@@ -1,0 +1,80 @@
+"""The executables' entry points (glider_ros/entry.py): every one of setup.py's runs its
+command's ``main()``, and a Ctrl-C while a command still imports its modules ends it with one
+line and exit 130 (it gave a KeyboardInterrupt traceback, exit -2, or rclpy's "The C extension
+... failed to be imported" traceback, exit 1)."""
+
+from __future__ import annotations
+
+import ast
+import importlib
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from glider_ros import entry
+from glider_ros.model.scenario import config_dir
+
+REPO = Path(__file__).resolve().parent.parent
+BIN = Path(sys.executable).parent
+
+
+def _setup_executables() -> dict[str, str]:
+    tree = ast.parse((REPO / 'setup.py').read_text())
+    for node in tree.body:
+        if isinstance(node, ast.Assign) and any(
+                isinstance(t, ast.Name) and t.id == 'EXECUTABLES' for t in node.targets):
+            return ast.literal_eval(node.value)
+    raise AssertionError('setup.py has no EXECUTABLES')
+
+
+def test_every_executable_runs_its_commands_main() -> None:
+    targets = _setup_executables()
+    assert {t.removeprefix('glider_ros.entry:') for t in targets.values()} == set(entry.COMMANDS)
+    for name, target in targets.items():
+        func = target.removeprefix('glider_ros.entry:')
+        assert func == name.replace('-', '_'), (name, target)
+        assert callable(importlib.import_module(entry.COMMANDS[func]).main), name
+        assert getattr(entry, func).__name__ == func
+    with pytest.raises(AttributeError):
+        entry.__getattr__('no_such_command')
+
+
+def _importing(pid: int) -> bool:
+    """Whether process ``pid`` has begun loading numpy or rclpy (the command's imports: the
+    console script and glider_ros.entry load neither)."""
+    try:
+        maps = Path(f'/proc/{pid}/maps').read_text()
+    except OSError:
+        return False
+    return 'numpy' in maps or 'rclpy' in maps
+
+
+@pytest.mark.parametrize('name', ['simulator', 'mission', 'analyze'])
+def test_ctrl_c_while_the_command_imports(name: str, ros_env: dict[str, str],
+                                          tmp_path: Path) -> None:
+    scenario = config_dir() / 'scenarios' / 'switch_2d.yaml'
+    argv = {'simulator': ['--ros-args', '--params-file', str(config_dir() / 'rogue_2d.yaml'),
+                          '--params-file', str(scenario)],
+            'mission': ['switch_2d', '--runs', str(tmp_path / 'runs')],
+            'analyze': [str(tmp_path / 'no_bag')]}[name]
+    proc = subprocess.Popen([str(BIN / f'glider-{name}'), *argv], env=ros_env, cwd=tmp_path,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    try:
+        deadline = time.monotonic() + 30.0
+        while not _importing(proc.pid):
+            assert proc.poll() is None and time.monotonic() < deadline, proc.stderr.read()
+            time.sleep(0.002)
+        proc.send_signal(signal.SIGINT)
+        _out, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == entry.INTERRUPTED, err
+    assert err.splitlines() == [f'glider-{name}: interrupted'], err
+    assert not (tmp_path / 'runs').exists()
