@@ -345,6 +345,36 @@ def test_ctrl_c_before_the_first_run_says_no_run_had_finished(tmp_path: Path) ->
     _prepare_dir(out, load_sweep(f), resume=False)  # not "already holds a sweep"
 
 
+@pytest.mark.parametrize("after_s", [1.0, 2.0, 3.0, 4.0])
+def test_ctrl_c_in_the_first_seconds_is_one_line_and_130(tmp_path: Path,
+                                                         after_s: float) -> None:
+    """Ctrl-C ``after_s`` s after the start (imports, the cache check, the cluster's start,
+    the first runs): one line, 130, nothing left running, and the line says what is kept:
+    the finished runs (valid journal rows), no run, or nothing written at all. A Ctrl-C
+    inside the imports of dask, distributed and numba was lost about one time in three on a
+    loaded machine: the sweep ran to its end and exited 0."""
+    f = sweep_file(tmp_path, samples=40, loop="scalar")
+    out = tmp_path / "out"
+    err_file = tmp_path / "err.txt"
+    status = _ctrl_c_sweep([str(f), "--out", str(out), "--workers", "2", "--quiet"],
+                           err_file, lambda: True, delay=after_s)
+    lines = err_file.read_text().splitlines()
+    assert status == 130 and len(lines) == 1, (status, lines)
+    journal = out / JOURNAL
+    if journal.is_file() and journal.read_text():
+        rows = [json.loads(line) for line in journal.read_text().splitlines()]
+        assert rows and all(r["outcome"] for r in rows)
+        assert lines[0] == (f"glider-sweep: interrupted; the finished runs are in {journal}: "
+                            "continue with --resume")
+    elif out.exists():
+        names = sorted(p.name for p in out.iterdir())
+        assert names in ([STAMP], sorted([STAMP, JOURNAL])), names
+        assert lines[0] == "glider-sweep: interrupted; no run had finished (nothing to resume)"
+    else:  # before the sweep's main, or before its directory
+        assert lines[0] in ("glider-sweep: interrupted", "glider-sweep: interrupted; before the "
+                            f"sweep began: nothing written ({out} not created)"), lines
+
+
 def test_worker_killed_mid_sweep_loses_and_doubles_nothing(tmp_path: Path, node_process) -> None:
     env = {k: v for k, v in os.environ.items() if not k.startswith("ROS_")}
     sched_file = tmp_path / "scheduler.json"

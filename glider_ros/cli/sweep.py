@@ -14,6 +14,7 @@ journalled as they arrive (``OUT/journal.jsonl``).
 from __future__ import annotations
 
 import logging
+import signal
 import sys
 from pathlib import Path
 
@@ -80,12 +81,20 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{PROG}: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # the process ends with this line
         journal = out / JOURNAL
         done = journal.is_file() and journal.stat().st_size > 0
-        print(f"{PROG}: interrupted; " + (f"the finished runs are in {journal}: continue "
-              "with --resume" if done else "no run had finished (nothing to resume)"),
-              file=sys.stderr)
+        if done:
+            why = f"the finished runs are in {journal}: continue with --resume"
+        elif out.exists():
+            why = "no run had finished (nothing to resume)"
+        else:
+            why = f"before the sweep began: nothing written ({out} not created)"
+        print(f"{PROG}: interrupted; {why}", file=sys.stderr)
         return 130
+    # every file is written: a Ctrl-C from here on (the report, the interpreter's exit, in
+    # which one ended the process by SIGINT without a word) leaves the sweep complete, exit 0
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     s = result.summary
     print(f"sweep {sweep.file.name}: {s['runs']} runs, outcomes {fmt(s['outcomes'])}")
     lo, hi = s["success_rate_ci95"]

@@ -126,11 +126,12 @@ def _warm_up(sweep: Sweep, values: tuple[tuple[float, ...], ...],
     reaches this process at once and ends the child (numba's compile, in-process, let a
     KeyboardInterrupt be swallowed by a finalizer and went on). Nothing to do when the cache
     holds the loop already, or when numba has nowhere to keep it (each worker compiles)."""
-    from glider_ros.model.fast.cache import cache_directory, is_compiled
+    with _ctrl_c_deferred():  # a Ctrl-C inside numba's import and this check was lost
+        from glider_ros.model.fast.cache import cache_directory, is_compiled
 
-    if is_compiled():
-        return
-    where = cache_directory()
+        if is_compiled():
+            return
+        where = cache_directory()
     if where is None:
         if notice is not None:
             notice("compiling the fast closed loop, a minute or more (numba finds no "
@@ -184,7 +185,9 @@ def _quiet_forkserver() -> multiprocessing.context.BaseContext:
 @contextlib.contextmanager
 def _ctrl_c_deferred() -> Iterator[None]:
     """A Ctrl-C inside is raised as KeyboardInterrupt at its end: one raised inside the local
-    cluster's start-up left a half-built cluster (a traceback at exit)."""
+    cluster's start-up left a half-built cluster (a traceback at exit), and one in the imports
+    of dask, distributed and numba (``_warm_up``'s cache check) was lost 8 times in 10 (the
+    sweep ran on to its end and exited 0, a loaded machine)."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
@@ -261,9 +264,10 @@ def execute(sweep: Sweep, out: Path, *, scheduler: str | None = None,
     SchedulerUnreachableError
         ``scheduler`` did not answer within ``connect_timeout`` s.
     """
-    import dask
-    from distributed import as_completed
-    from distributed.scheduler import KilledWorker
+    with _ctrl_c_deferred():  # a Ctrl-C inside these imports was lost (the sweep ran on)
+        import dask
+        from distributed import as_completed
+        from distributed.scheduler import KilledWorker
 
     _prepare_dir(out, sweep, resume)
     journal = Journal(out / JOURNAL)
