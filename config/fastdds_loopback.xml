@@ -10,6 +10,14 @@
   (SUBNET: the range LOCALHOST makes rmw_fastrtps open further sockets on every interface;
   with this profile no packet leaves the loopback interface whatever the range.)
 
+  The shared-memory transport's health check waits 30 s (Fast DDS's default: 1 s): a process
+  that does not run for 1 s (a recorder SIGSTOPped or starved on a loaded machine) had its
+  ports declared dead by the other processes, which then re-created them; in that race a
+  writer went on pushing into a port nobody read, and every sample after it, the
+  resends included, was dropped without a loss reported (a bag whose /clock ended at the
+  stall, test/test_graph_lossless.py). config/fastdds_shm.xml is the same for a process
+  started without a profile (glider_ros.isolation.default_profile).
+
   Writers send a heartbeat every 0.1 s while a reader has not acknowledged a sample (Fast
   DDS's default: 3 s): a node that stops waits until its subscribers acknowledged what it
   published (glider_ros.ros.node_params.deliver_published), 0.1 s instead of 3 s.
@@ -27,6 +35,7 @@
       <transport_descriptor>
         <transport_id>glider_shm</transport_id>
         <type>SHM</type>
+        <healthy_check_timeout_ms>30000</healthy_check_timeout_ms>
       </transport_descriptor>
     </transport_descriptors>
     <data_writer profile_name="glider_writer" is_default_profile="true">

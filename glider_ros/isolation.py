@@ -6,7 +6,9 @@ two pytest runs, two benches or two fixtures of one process (flock locks belong 
 file, not to the process), and a crashed holder releases its id when the kernel closes its
 file. The environment of a lease restricts the DDS transport to the loopback interface
 (:func:`loopback_env`: ``config/fastdds_loopback.xml``), so no run hears another, a user's
-graph or the network, and none is seen from the network.
+graph or the network, and none is seen from the network. A process started without a Fast
+DDS profile gets ``config/fastdds_shm.xml`` (:func:`default_profile`): both profiles give the
+shared-memory transport a health check a stalled process survives.
 
 Node processes are started in their own session (process group) and stopped by signalling
 that group: SIGINT, then SIGTERM, then SIGKILL.
@@ -61,6 +63,40 @@ def loopback_profile() -> Path:
     from glider_ros.model.scenario import config_dir
 
     return config_dir() / 'fastdds_loopback.xml'
+
+
+def shm_profile() -> Path:
+    """The Fast DDS profile of a process started without one: the built-in transports with
+    the shared-memory health check at 30 s (``config/fastdds_shm.xml`` says why)."""
+    from glider_ros.model.scenario import config_dir
+
+    return config_dir() / 'fastdds_shm.xml'
+
+
+def default_profile(env: Mapping[str, str]) -> Path | None:
+    """The profile a glider_ros process should load when ``env`` names none: :func:`shm_profile`
+    for Fast DDS (``RMW_IMPLEMENTATION`` unset or ``rmw_fastrtps*``); None when ``env`` names
+    a profile file (``FASTRTPS_`` or ``FASTDDS_DEFAULT_PROFILES_FILE``), when the working
+    directory has ``DEFAULT_FASTRTPS_PROFILES.xml`` (Fast DDS loads that one then), for
+    another middleware, or with ``RMW_FASTRTPS_USE_QOS_FROM_XML=1`` (the user's XML rules)."""
+    if env.get(PROFILES_ENV) or env.get('FASTDDS_DEFAULT_PROFILES_FILE'):
+        return None
+    if not env.get('RMW_IMPLEMENTATION', 'rmw_fastrtps_cpp').startswith('rmw_fastrtps'):
+        return None
+    if env.get('RMW_FASTRTPS_USE_QOS_FROM_XML') == '1':
+        return None
+    if Path('DEFAULT_FASTRTPS_PROFILES.xml').is_file():
+        return None
+    return shm_profile()
+
+
+def default_profile_env(base: Mapping[str, str] | None = None) -> dict[str, str]:
+    """Return `base` (default ``os.environ``) with :func:`default_profile` set, if any."""
+    env = dict(os.environ if base is None else base)
+    profile = default_profile(env)
+    if profile is not None:
+        env[PROFILES_ENV] = str(profile)
+    return env
 
 
 def loopback_env(base: Mapping[str, str] | None = None) -> dict[str, str]:

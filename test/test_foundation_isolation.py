@@ -1,4 +1,5 @@
-"""Domain leases are exclusive within a process, across processes and survive crashes."""
+"""Domain leases are exclusive within a process, across processes and survive crashes; the
+Fast DDS profiles give shared memory a health check a stalled process survives."""
 
 from __future__ import annotations
 
@@ -6,6 +7,7 @@ import os
 import signal
 import subprocess
 import sys
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pytest
@@ -16,8 +18,11 @@ from glider_ros.isolation import (
     PROFILES_ENV,
     DomainLease,
     DomainLeaseError,
+    default_profile,
+    default_profile_env,
     isolated_env,
     loopback_profile,
+    shm_profile,
     start_process,
 )
 
@@ -91,3 +96,34 @@ def test_lease_env_is_loopback_only(private_locks: Path) -> None:
                                      'ROS_AUTOMATIC_DISCOVERY_RANGE': LOOPBACK_RANGE}
     with pytest.raises(RuntimeError):
         _ = lease.domain_id
+
+
+def _shm_health_check_ms(profile: Path) -> list[int]:
+    ns = {'f': 'http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles'}
+    root = ET.parse(profile).getroot()
+    return [int(d.findtext('f:healthy_check_timeout_ms', '1000', ns))
+            for d in root.iterfind('.//f:transport_descriptor', ns)
+            if d.findtext('f:type', '', ns) == 'SHM']
+
+
+def test_profiles_let_shared_memory_survive_a_stalled_process() -> None:
+    """Fast DDS's 1 s health check declared a SIGSTOPped recorder's port dead; in the race of
+    re-creating it, writers pushed into a port nobody read (a bag's /clock ended at the stall,
+    no loss reported): both profiles wait 30 s, and each lists shared memory once."""
+    for profile in (loopback_profile(), shm_profile()):
+        assert _shm_health_check_ms(profile) == [30000], profile
+
+
+def test_a_process_without_a_profile_gets_the_shm_profile(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    assert default_profile({}) == shm_profile()
+    assert default_profile({'RMW_IMPLEMENTATION': 'rmw_fastrtps_dynamic_cpp'}) == shm_profile()
+    assert default_profile_env({'KEEP': 'x'}) == {'KEEP': 'x', PROFILES_ENV: str(shm_profile())}
+    for named in ({PROFILES_ENV: '/mine.xml'}, {'FASTDDS_DEFAULT_PROFILES_FILE': '/mine.xml'},
+                  {'RMW_IMPLEMENTATION': 'rmw_cyclonedds_cpp'},
+                  {'RMW_FASTRTPS_USE_QOS_FROM_XML': '1'}):
+        assert default_profile(named) is None, named
+        assert default_profile_env(named) == named
+    (tmp_path / 'DEFAULT_FASTRTPS_PROFILES.xml').write_text('<dds/>')  # Fast DDS loads it
+    assert default_profile({}) is None

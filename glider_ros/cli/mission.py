@@ -63,7 +63,7 @@ from glider_ros.cli.output import (
     stdout_to_stderr,
     waypoint_table,
 )
-from glider_ros.isolation import loopback_env
+from glider_ros.isolation import default_profile_env, loopback_env
 from glider_ros.model.energy import energy_metrics
 from glider_ros.model.metrics import mission_metrics
 from glider_ros.model.mission import MissionPlan, apply_mission, load_mission, plan_warnings
@@ -236,16 +236,33 @@ def bag_losses(info: BagSummary | None) -> dict[str, int] | None:
     return {topic: int(n) for topic, n in pairs}
 
 
-def bag_short_of(info: BagSummary | None, namespace: str, samples: int) -> str | None:
-    """What is missing when the bag's metadata ``info`` counts fewer ``odom`` messages than
-    the ``samples`` the runner received (None: none missing, or no metadata to say)."""
+def bag_short_of(info: BagSummary | None, namespace: str, samples: int) -> list[str]:
+    """What the bag's metadata ``info`` misses of the ``samples`` states the runner received:
+    the simulator publishes ``odom``, ``internal_state``, ``/clock`` and ``/tf`` once per
+    state, so the bag holds at least ``samples`` of each (none missing, or no metadata to
+    say: an empty list)."""
     if info is None:
-        return None
-    topic = f'{namespace.rstrip("/")}/odom'
-    n = {t.name: t.message_count for t in info.topics}.get(topic, 0)
-    if n >= samples:
-        return None
-    return f'the bag holds {n} of the {samples} {topic} samples the runner received'
+        return []
+    ns = namespace.rstrip('/')
+    counts = {t.name: t.message_count for t in info.topics}
+    return [f'the bag holds {counts.get(topic, 0)} of the {samples} {topic} samples the '
+            'runner received' for topic in (f'{ns}/odom', f'{ns}/internal_state', '/clock',
+                                            '/tf') if counts.get(topic, 0) < samples]
+
+
+def bag_incomplete(lost: dict[str, int] | None, short: list[str]) -> str | None:
+    """One note on what the bag misses (the recorder's reported ``lost`` per topic, the
+    runner's ``short`` findings), or None when it misses nothing."""
+    said = []
+    if lost:
+        said.append(f'the recorder lost {sum(lost.values())} message(s) (' + ', '.join(
+            f'{topic}={n}' for topic, n in sorted(lost.items())) + ')')
+    said += short
+    return '; '.join(said) + ': the bag is incomplete' if said else None
+
+
+#: exit status of a mission whose outcome is a success (0) but whose bag is incomplete
+BAG_INCOMPLETE = 6
 
 
 #: why the flight stopped -> the outcome reason (model.outcome.final_outcome); None: the
@@ -348,7 +365,7 @@ def run(sc: Scenario, *, lockstep: bool, rtf: float, namespace: str, record: boo
     flight stops and the bag is recovered. Raises RuntimeError only before the mission
     starts (the graph did not come up, the target was refused).
     """
-    env = loopback_env() if loopback else dict(os.environ)
+    env = loopback_env() if loopback else default_profile_env()
     env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     os.environ.update(env)  # this process's own participant, before rclpy.init
     recorder = f'recorder_{os.getpid()}' if record and bag is not None else None
@@ -465,9 +482,6 @@ def run(sc: Scenario, *, lockstep: bool, rtf: float, namespace: str, record: boo
         say(notes[-1])
     info = bag_info(bag) if 'recorder' in graph else None
     lost = bag_losses(info)
-    if lost:
-        notes.append(f'the recorder lost {sum(lost.values())} message(s): ' + ', '.join(
-            f'{topic} {n}' for topic, n in lost.items()))
     notes += watch.outside  # a set_target or goal the runner did not send
     stop = STOP_REASONS.get(stopped_by, OutcomeReason.CANCELLED)
     if stopped_by == 'simulator_halted' and watch.halted is not None:
@@ -480,10 +494,13 @@ def run(sc: Scenario, *, lockstep: bool, rtf: float, namespace: str, record: boo
         info.custom_data.update(stop_custom_data(stopped_by, stop))
         write_metadata_file(bag, info)
     res = watch.track(stop)
-    short = bag_short_of(info, namespace, len(res.t))
-    if short:
-        notes.append(short)
-        say(short)
+    incomplete = bag_incomplete(lost, bag_short_of(info, namespace, len(res.t)))
+    if incomplete:
+        notes.append(incomplete)
+        say(incomplete)
+    status = exit_status(res.outcome)
+    if status == 0 and incomplete:
+        status = BAG_INCOMPLETE
     g = sc.guidance
     metrics = mission_metrics(res, (g.d_min, g.d_max), g.surface_depth)
     via = ()  # a waypoint mission's distance made good runs through its legs' ends
@@ -514,9 +531,10 @@ def run(sc: Scenario, *, lockstep: bool, rtf: float, namespace: str, record: boo
         'refused_messages': dict(watch.refused),
         'messages_lost': None if lost is None else sum(lost.values()),
         'messages_lost_by_topic': lost,
+        'bag_complete': None if info is None else incomplete is None,
         'exit_codes': codes, 'cpu_fraction': cpu,
         'events': [{'t_s': e.t, 'kind': e.kind} for e in res.events],
-        'outcome': res.outcome.name.lower(), 'exit_status': exit_status(res.outcome),
+        'outcome': res.outcome.name.lower(), 'exit_status': status,
         'metrics': metrics,
     }
 

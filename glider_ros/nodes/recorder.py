@@ -9,7 +9,10 @@ SIGINT/SIGTERM finish the file and write metadata.yaml; after SIGKILL at most th
 ``flush_period`` of messages is lost and ``glider-recover`` completes the remains.
 
 What DDS reports lost on a subscription (the message-lost event: a sample the writer no longer
-had when this reader asked for it) is counted per topic, said (throttled) and written into the
+had when this reader asked for it) is counted per topic; so are the samples missing between
+two taken from a topic's only writer (their publication sequence numbers jump), which DDS
+does not report (the reader's own queue overflowed, a sample the transport dropped and never
+resent). Per topic the larger of the two counts is said (throttled) and written into the
 bag's metadata: custom_data ``messages_lost`` (total) and ``messages_lost_by_topic``
 (``topic=n`` pairs, comma-separated). The node's services (the parameter services every rclpy
 node offers: ``ros2 param list``) are answered from the same wait set. Once per wall second it
@@ -90,6 +93,17 @@ class _Recorded:
     lost_event: EventHandler | None = None
     lost: int = 0  # messages DDS reported lost on this subscription
     lost_said: float = -1e9  # monotonic time of the last warning
+    writers: int = 0  # publishers of the topic at the last discovery
+    #: publication sequence number of the last sample taken (-1: none yet, or several
+    #: writers); a writer re-created (a node restarted) starts lower and is followed once past
+    last_sequence: int = -1
+    missing: int = 0  # samples of the one writer missing between two taken
+    missing_said: float = -1e9  # monotonic time of the last warning about them
+
+    def lost_count(self) -> int:
+        """Messages this topic lost: what DDS reported or, when more, the samples missing
+        between two taken (each counts the other's losses between samples taken)."""
+        return max(self.lost, self.missing)
 
 
 class Recorder(Node):
@@ -155,6 +169,13 @@ class Recorder(Node):
 
     def discover(self) -> None:
         """Subscribe to topics that appeared since the last call."""
+        for name, entry in self._recorded.items():
+            writers = self.count_publishers(name)
+            if writers > 1 or entry.writers > 1:  # several sequences interleave: start over
+                entry.last_sequence = -1
+            # a writer matched again (after a stall longer than the discovery lease) goes on
+            # with its own numbers: what it published meanwhile is missing
+            entry.writers = writers
         for name, types in self.get_topic_names_and_types():
             if name in self._recorded or name in self._skipped:
                 continue
@@ -176,7 +197,8 @@ class Recorder(Node):
                 self._skipped.add(name)
                 self.get_logger().warning(f'not recording {name} ({type_name}): {err}')
                 continue
-            entry = _Recorded(None, msg_type, channel)  # type: ignore[arg-type]
+            entry = _Recorded(None, msg_type, channel,  # type: ignore[arg-type]
+                              writers=len(infos))
             events = SubscriptionEventCallbacks(
                 message_lost=lambda info, e=entry, n=name: self._on_lost(n, e, info),
                 use_default_callbacks=False)
@@ -196,10 +218,19 @@ class Recorder(Node):
             self.get_logger().warning(f'{name}: DDS reports {entry.lost} message(s) lost '
                                       '(the writer no longer had them)')
 
+    def _on_missing(self, name: str, entry: _Recorded, missing: int) -> None:
+        entry.missing += missing
+        now = time.monotonic()
+        if now - entry.missing_said >= LOST_LOG_PERIOD:
+            entry.missing_said = now
+            self.get_logger().warning(f'{name}: {entry.missing} message(s) lost (missing '
+                                      f'between two taken; DDS reported {entry.lost})')
+
     @property
     def lost(self) -> dict[str, int]:
-        """Messages DDS reported lost so far, per topic (only topics with a loss)."""
-        return {name: e.lost for name, e in self._recorded.items() if e.lost}
+        """Messages lost so far, per topic (only topics with a loss):
+        :meth:`_Recorded.lost_count`."""
+        return {name: e.lost_count() for name, e in self._recorded.items() if e.lost_count()}
 
     def _serve(self, srv: Service) -> None:
         """Answer one request of ``srv`` (what an executor does for a service)."""
@@ -221,6 +252,12 @@ class Recorder(Node):
                 return n
             data, info = taken
             write(entry.channel, data, info['received_timestamp'], info['source_timestamp'])
+            sequence = info['publication_sequence_number']  # None: the middleware has none
+            if entry.writers <= 1 and sequence is not None:  # one writer: a jump is a loss
+                if entry.last_sequence >= 0 and sequence > entry.last_sequence + 1:
+                    self._on_missing(entry.subscription.topic_name, entry,
+                                     sequence - entry.last_sequence - 1)
+                entry.last_sequence = max(entry.last_sequence, sequence)
         return _TAKE_BURST
 
     def spin_once(self, timeout: float) -> int:

@@ -42,6 +42,7 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.subscription import Subscription
 from rclpy.utilities import remove_ros_args
 
+from glider_ros.isolation import PROFILES_ENV, default_profile
 from glider_ros.model.description import ModelDescription, describe
 from glider_ros.model.params import NON_NEGATIVE, POSITIVE, GliderConfigError, yaml_error_text
 from glider_ros.model.scenario import (
@@ -388,9 +389,14 @@ def non_ros_args(args: Sequence[str]) -> list[str]:
 def init_ros(args: Sequence[str], **kwargs: Any) -> None:
     """``rclpy.init(args=args, **kwargs)`` with bad command-line ROS arguments refused as
     one :class:`GliderConfigError` line: the ``--params-file`` checks above, then whatever
-    rcl still refuses (its own log lines kept off stderr)."""
+    rcl still refuses (its own log lines kept off stderr). A process whose environment names
+    no Fast DDS profile loads ``config/fastdds_shm.xml``
+    (:func:`glider_ros.isolation.default_profile`)."""
     for path in params_files(args):
         check_params_file(path)
+    profile = default_profile(os.environ)  # no Fast DDS profile named: config/fastdds_shm.xml
+    if profile is not None:
+        os.environ[PROFILES_ENV] = str(profile)
     _quiet_rcl(lambda: rclpy.init(args=list(args), **kwargs))
     _CLI_ARGS[:] = args
 
