@@ -46,6 +46,11 @@ BAD = [  # (node, file body, the refusal both give)
      'target.position_ned: target depth 500 m is outside [0, 100] m (guidance.d_max)'),
     ('controller', '    guidance:\n      d_max: -1.0e12\n',
      'guidance.d_max: must be > 0 (got -1000000000000.0)'),
+    # accepted without a word (K_L 0: a ZeroDivisionError traceback, exit 1)
+    ('controller', '    vehicle:\n      K_L: 0.0\n', 'vehicle.K_L: must be > 0 (got 0.0)'),
+    ('simulator', '    vehicle:\n      K_D: -45.0\n', 'vehicle.K_D: must be > 0 (got -45.0)'),
+    ('guidance', '    guidance:\n      surface_depth: -5.0\n',
+     'guidance.surface_depth: must be >= 0 (got -5.0)'),
 ]
 NODE_ONLY = [  # a timeout set that breaks an ordering rule (docs/CONTRACT.md, "Timeouts")
     ('controller', '    guidance_timeout: 6.0\n',

@@ -189,11 +189,15 @@ class GuidanceConfig:
     turn_rate_tolerance_deg_s: float = param(
         "deg/s", "... and below this turn rate", check=POSITIVE, default=0.5
     )
-    surface_depth: float = param("m", "surfaced when z <= this", default=0.0)
+    surface_depth: float = param("m", "surfaced when z <= this (0 .. d_min)", check=NON_NEGATIVE,
+                                 default=0.0)
 
     def __post_init__(self) -> None:
         if not self.d_min < self.d_max:
             raise GliderConfigError(f"need d_min < d_max, got {self.d_min}, {self.d_max}")
+        if not self.surface_depth <= self.d_min:  # else each climb's top counts as surfaced
+            raise GliderConfigError(f"need surface_depth <= d_min, got {self.surface_depth}, "
+                                    f"{self.d_min}")
         if not self.xi_down_deg < 0.0:
             raise GliderConfigError(f"xi_down_deg must be < 0, got {self.xi_down_deg}")
         if not self.theta_v2_deg < self.theta_v1_deg:

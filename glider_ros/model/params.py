@@ -109,10 +109,12 @@ class Vehicle:
     J1: float = param("kg m^2", "inertia J_h + J_f, body axis 1 (eq. 2.18)", check=POSITIVE)
     J2: float = param("kg m^2", "inertia J_h + J_f, body axis 2 (eq. 2.18)", check=POSITIVE)
     J3: float = param("kg m^2", "inertia J_h + J_f, body axis 3 (eq. 2.18)", check=POSITIVE)
-    K_D0: float = param("kg/m", "drag coefficient, D = (K_D0 + K_D a^2) V^2 (eq. 2.23)")
-    K_D: float = param("kg/m/rad^2", "drag coefficient in alpha^2 (eq. 2.23)")
+    K_D0: float = param("kg/m", "drag coefficient, D = (K_D0 + K_D a^2) V^2 (eq. 2.23)",
+                        check=NON_NEGATIVE)
+    K_D: float = param("kg/m/rad^2", "drag coefficient in alpha^2 (eq. 2.23)", check=POSITIVE)
     K_L0: float = param("kg/m", "lift coefficient, L = (K_L0 + K_L a) V^2 (eq. 2.25)")
-    K_L: float = param("kg/m/rad", "lift coefficient in alpha (eq. 2.25)")
+    K_L: float = param("kg/m/rad", "lift coefficient in alpha (eq. 2.25; > 0: eqs. 3.8-3.10 "
+                       "divide by it)", check=POSITIVE)
     K_beta: float = param("kg/m/rad", "side-force coefficient, SF = -K_beta b V^2 (eq. 2.24)")
     K_M0: float = param("kg", "pitch moment coefficient (eq. 2.27)")
     K_M: float = param("kg/rad", "pitch moment coefficient in alpha (eq. 2.27)")
