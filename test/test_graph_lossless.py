@@ -46,8 +46,9 @@ PROGRESS_T = re.compile(r'\s*t\s+([0-9.]+) s ')
 #: the starved recorder's stalls: each longer than Fast DDS's default shared-memory health
 #: check (1 s), after which the other processes declared the recorder's port dead and
 #: re-created it; in that race a writer could go on pushing into a port nobody read: the
-#: bag's /clock (or set-points, commands, ...) ended at a stall, no loss reported (1 run in
-#: 5 with one 2 s stall; 3 of 7 with these three, config/fastdds_loopback.xml)
+#: bag's /clock (or set-points, commands, ...) ended at a stall, no loss reported (1 CI run in
+#: 5 with one 2 s stall; 4 of 9 runs of this mission with these three stalls, at load 3-9;
+#: 0 of 11 with the 30 s check of config/fastdds_loopback.xml)
 STALLS = (3.0, 3.0, 3.0)
 PUBLISHER = '''
 import json, sys, time
@@ -147,8 +148,8 @@ def test_hand_started_recorder_without_a_profile_survives_stalls(graph: Graph,
     """A recorder started by hand without a Fast DDS profile (ROS_AUTOMATIC_DISCOVERY_RANGE
     LOCALHOST, as the README's first steps) and a plain rclpy writer of 2,000 messages/s:
     three 3 s stalls of the recorder lose nothing (with Fast DDS's own 1 s shared-memory
-    health check, 3 of 5 such runs recorded a different count than published, 0 lost
-    reported: glider_ros nodes now load config/fastdds_shm.xml)."""
+    health check 4 of 8 such runs lost messages, none reported by DDS; glider_ros processes
+    without a profile now load config/fastdds_shm.xml: 0 of 8)."""
     env = {k: v for k, v in ros_env.items() if k != PROFILES_ENV}
     env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     bag = tmp_path / 'bag'
