@@ -12,6 +12,7 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import glider_ros
+from glider_ros import entry
 from glider_ros.isolation import LOOPBACK_RANGE
 
 REPO = Path(__file__).resolve().parent.parent
@@ -103,7 +104,11 @@ def test_executables_match_the_contract() -> None:
     scripts = {e.name: e.value for e in md.distribution('glider_ros').entry_points
                if e.group == 'console_scripts'}
     # only glider-<name> on the PATH: a bare `controller` or `target` would shadow other tools
-    assert scripts == {f'glider-{name}': target for name, target in contract.items()}
+    assert scripts == {f'glider-{name}': f'glider_ros.entry:{name.replace("-", "_")}'
+                       for name in contract}
+    # each entry point runs the module:main the contract names
+    assert {name: f'{entry.COMMANDS[name.replace("-", "_")]}:main' for name in contract} \
+        == contract
     for name in contract:
         ros_exe = PREFIX / 'lib' / 'glider_ros' / name
         assert ros_exe.is_file() and os.access(ros_exe, os.X_OK), ros_exe
