@@ -21,6 +21,10 @@
   Writers send a heartbeat every 0.1 s while a reader has not acknowledged a sample (Fast
   DDS's default: 3 s): a node that stops waits until its subscribers acknowledged what it
   published (glider_ros.ros.node_params.deliver_published), 0.1 s instead of 3 s.
+
+  Writers and readers keep as many samples as their QoS history depth says (max_samples 0:
+  no limit of its own; Fast DDS's default, 5000, cut the 10000 of the graph's streams and of
+  the recorder's queue_depth to 5000 without a word: a stalled recorder lost what came after).
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -42,7 +46,21 @@
       <times>
         <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
       </times>
+      <topic>
+        <resourceLimitsQos>
+          <max_samples>0</max_samples>
+          <max_samples_per_instance>0</max_samples_per_instance>
+        </resourceLimitsQos>
+      </topic>
     </data_writer>
+    <data_reader profile_name="glider_reader" is_default_profile="true">
+      <topic>
+        <resourceLimitsQos>
+          <max_samples>0</max_samples>
+          <max_samples_per_instance>0</max_samples_per_instance>
+        </resourceLimitsQos>
+      </topic>
+    </data_reader>
     <participant profile_name="glider_loopback" is_default_profile="true">
       <rtps>
         <userTransports>

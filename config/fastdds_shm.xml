@@ -9,6 +9,10 @@
   in that race a writer can go on pushing into a port nobody reads: every later sample
   from it is dropped, resends included, and no loss is reported (config/fastdds_loopback.xml
   has the same setting). A port's check is the one its reading process created it with.
+
+  Writers and readers keep as many samples as their QoS history depth says (max_samples 0:
+  no limit of its own; Fast DDS's default, 5000, cut the 10000 of the graph's streams and of
+  the recorder's queue_depth to 5000 without a word: a stalled recorder lost what came after).
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -23,6 +27,22 @@
         <type>UDPv4</type>
       </transport_descriptor>
     </transport_descriptors>
+    <data_writer profile_name="glider_writer" is_default_profile="true">
+      <topic>
+        <resourceLimitsQos>
+          <max_samples>0</max_samples>
+          <max_samples_per_instance>0</max_samples_per_instance>
+        </resourceLimitsQos>
+      </topic>
+    </data_writer>
+    <data_reader profile_name="glider_reader" is_default_profile="true">
+      <topic>
+        <resourceLimitsQos>
+          <max_samples>0</max_samples>
+          <max_samples_per_instance>0</max_samples_per_instance>
+        </resourceLimitsQos>
+      </topic>
+    </data_reader>
     <participant profile_name="glider_shm" is_default_profile="true">
       <rtps>
         <userTransports>
