@@ -279,7 +279,11 @@ def test_a_recorder_stalled_past_the_history_makes_an_incomplete_bag(
                and time.monotonic() < stall_end):
             time.sleep(0.1)
         os.kill(rec, signal.SIGCONT)
-        out, _ = proc.communicate(timeout=900)
+        # stdout only: stderr is the reader thread's (communicate() read it too, and a line
+        # it took was missing from `lines`)
+        assert proc.stdout is not None
+        out = proc.stdout.read()
+        proc.wait(timeout=900)
     finally:
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
