@@ -171,3 +171,13 @@ def test_a_run_the_runner_stopped_has_its_outcome(stopped_by: str, stop: Outcome
         assert fig._suptitle.get_text().startswith(f'{head} (it ends at t = '), name
     report = {t.get_text() for ax in figs['report.png'].axes for t in ax.texts}
     assert any(f'outcome: {head}' in text for text in report)
+
+
+def test_a_waypoint_missions_turn_is_marked_at_its_turn_complete_event() -> None:
+    """A waypoint mission's turn_time_s is a corner's duration (247 s of a turn from 1407 s
+    to 1654 s): the mark stood at t = 247 s; it is at the first "turn complete" event."""
+    s = _helix_series()
+    metrics = {'turn_time_s': 247.0, 'turn_complete_time_s': 1654.0,
+               'waypoints': [{'name': 'A'}, {'name': 'B'}]}
+    assert (1654.0, 'turn') in events(s, metrics)
+    assert all(t != 247.0 for t, _ in events(s, metrics))

@@ -78,3 +78,26 @@ def test_ctrl_c_while_the_command_imports(name: str, ros_env: dict[str, str],
     assert proc.returncode == entry.INTERRUPTED, err
     assert err.splitlines() == [f'glider-{name}: interrupted'], err
     assert not (tmp_path / 'runs').exists()
+
+
+def test_ctrl_c_while_glider_target_waits_for_guidance(ros_env: dict[str, str],
+                                                       tmp_path: Path) -> None:
+    """No guidance on the domain: a Ctrl-C while glider-target waits for the set_target
+    service is one line and exit 130 (it exited 130 with nothing said)."""
+    proc = subprocess.Popen([str(BIN / 'glider-target'), '100', '0', '20', '--timeout', '60'],
+                            env=ros_env, cwd=tmp_path, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 30.0
+        while not _importing(proc.pid):
+            assert proc.poll() is None and time.monotonic() < deadline, proc.stderr.read()
+            time.sleep(0.01)
+        time.sleep(3.0)  # the imports done, the node made: waiting for the service
+        proc.send_signal(signal.SIGINT)
+        _out, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == entry.INTERRUPTED, err
+    assert len(err.splitlines()) == 1 and err.startswith('glider-target: interrupted'), err

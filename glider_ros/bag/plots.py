@@ -96,7 +96,9 @@ def events(s: MissionSeries, metrics: dict[str, Any]) -> list[Event]:
     or target reached (2D), the closest approach and the surfacing. Times come from the
     metrics when they carry them, else from the set-point modes and the guidance states."""
     planar = is_planar(s)
-    turn = metrics.get('turn_time_s')
+    # a waypoint mission's turn_time_s is the slowest corner's duration, not a time: its
+    # first "turn complete" event is marked instead (the mark stood at t = turn_time_s)
+    turn = metrics.get('turn_complete_time_s' if 'waypoints' in metrics else 'turn_time_s')
     if turn is None:
         turn = _first(s.t_mode, s.mode == _MODE_TURN)
     surfacing = _first(s.t_state, s.state == _STATE_SURFACING)

@@ -99,6 +99,7 @@ def main(argv: list[str] | None = None) -> int:
     if plan is None:
         msg.point.x, msg.point.y, msg.point.z = args.x, args.y, args.z
     deadline = time.monotonic() + args.timeout
+    future = None  # of the set_target call, once sent
     try:
         if plan is not None:
             return _send_mission(node, executor, plan, args.timeout, args.wait, args.every)
@@ -131,6 +132,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{verdict}: {answer.message.removeprefix('target refused: ')}")
         return 0 if answer.accepted else 1
     except KeyboardInterrupt:
+        print('glider-target: interrupted: no target sent' if future is None else
+              'glider-target: interrupted before guidance answered: the target may still be '
+              'taken', file=sys.stderr)
         return 130
     finally:
         executor.shutdown()
