@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 from collections.abc import Callable
 from pathlib import Path
@@ -10,6 +11,7 @@ from pathlib import Path
 import pytest
 from test_bag_writer import _mission_bag, _write_synthetic
 
+from glider_ros.bag.metadata import read_metadata_file, write_metadata_file
 from glider_ros.cli import analyze
 
 
@@ -133,3 +135,22 @@ def test_csv_writes_a_goal_uuid_as_hex(tmp_path: Path) -> None:
     with open(path, newline='') as f:
         (row,) = list(csv.DictReader(f))
     assert row['goal_id.uuid'] == goal.hex() and row['feedback.leg'] == '2'
+
+
+def test_a_bag_with_lost_messages_says_so(tmp_path: Path,
+                                          capsys: pytest.CaptureFixture[str]) -> None:
+    """The recorder's count of lost messages (custom_data) reaches metrics.json and a line on
+    stderr (glider-analyze of a bag missing 81,825 messages gave no sign of it)."""
+    bag = tmp_path / 'bag'
+    _mission_bag(bag)
+    info = read_metadata_file(bag)
+    info.custom_data.update(messages_lost='7',
+                            messages_lost_by_topic='/glider/odom=5,/clock=2')
+    write_metadata_file(bag, info)
+    out = tmp_path / 'out'
+    assert analyze.main([str(bag), '--out', str(out)]) == 0
+    metrics = json.loads((out / 'metrics.json').read_text())
+    assert metrics['messages_lost'] == 7
+    assert metrics['messages_lost_by_topic'] == {'/glider/odom': 5, '/clock': 2}
+    err = capsys.readouterr().err
+    assert 'the recorder lost 7 message(s) (/glider/odom=5, /clock=2)' in err

@@ -38,7 +38,7 @@ import dataclasses
 import json
 import math
 import os
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -505,6 +505,17 @@ def stop_custom_data(stopped_by: str, stop: OutcomeReason) -> dict[str, str]:
     return {'stopped_by': stopped_by, 'stop_reason': stop.name.lower()}
 
 
+def recorder_losses(custom: Mapping[str, str]) -> dict[str, int] | None:
+    """Messages the recorder was told lost, per topic, from a bag's ``custom_data``
+    (``messages_lost``, ``messages_lost_by_topic``); None when the bag does not say (a bag
+    of another recorder, or one killed before it could write its metadata)."""
+    if 'messages_lost' not in custom:
+        return None
+    pairs = (kv.rsplit('=', 1) for kv in custom.get('messages_lost_by_topic', '').split(',')
+             if '=' in kv)
+    return {topic: int(n) for topic, n in pairs}
+
+
 def run_outcome(custom: dict[str, str], outcome: Outcome, reason: OutcomeReason
                 ) -> tuple[Outcome, OutcomeReason]:
     """The mission's outcome from the guidance's last (``outcome``, ``reason``) and the bag's
@@ -605,6 +616,10 @@ def mission_metrics(s: MissionSeries, surface_depth: float | None = None,
     for key in ('scenario', 'mission'):  # a waypoint mission's name, and its base scenario
         if key in s.custom_data:
             m[key] = s.custom_data[key]
+    lost = recorder_losses(s.custom_data)
+    if lost is not None:  # the figures and metrics have gaps where these are missing
+        m['messages_lost'] = sum(lost.values())
+        m['messages_lost_by_topic'] = lost
     via = None
     if s.waypoints is not None:  # a waypoint mission: per-waypoint figures
         track = series_track(s)

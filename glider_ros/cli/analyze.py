@@ -84,6 +84,10 @@ def main(argv: list[str] | None = None) -> int:
             files += write_csv(bag, out / 'csv')
     except (OSError, ValueError) as err:
         return refuse(PROG, err)
+    if metrics.get('messages_lost'):
+        print(f"glider-analyze: the recorder lost {metrics['messages_lost']} message(s) ("
+              + ', '.join(f'{t}={n}' for t, n in metrics['messages_lost_by_topic'].items())
+              + '): the figures and metrics have gaps there', file=sys.stderr)
     for path in files:
         print(path)
     return 0

@@ -50,7 +50,7 @@ from rclpy.validate_namespace import validate_namespace
 
 from glider_ros.atomic import atomic_open
 from glider_ros.bag import reader
-from glider_ros.bag.analysis import stop_custom_data
+from glider_ros.bag.analysis import recorder_losses, stop_custom_data
 from glider_ros.bag.metadata import BagSummary, write_metadata_file
 from glider_ros.bag.mission_info import scenario_custom_data
 from glider_ros.cli.output import (
@@ -228,12 +228,7 @@ def bag_info(bag: Path) -> BagSummary | None:
 def bag_losses(info: BagSummary | None) -> dict[str, int] | None:
     """Messages the recorder was told lost (bag metadata ``info``'s custom_data), per topic;
     None when the bag does not say (no metadata, or a recorder killed before it could)."""
-    custom = info.custom_data if info is not None else {}
-    if 'messages_lost' not in custom:
-        return None
-    pairs = (kv.rsplit('=', 1) for kv in custom.get('messages_lost_by_topic', '').split(',')
-             if '=' in kv)
-    return {topic: int(n) for topic, n in pairs}
+    return recorder_losses(info.custom_data if info is not None else {})
 
 
 def bag_short_of(info: BagSummary | None, namespace: str, samples: int) -> list[str]:
