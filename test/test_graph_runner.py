@@ -570,6 +570,12 @@ def test_ctrl_c_while_the_graph_starts_or_the_bag_is_analysed(ros_env: dict[str,
     assert 'Traceback' not in err and proc.returncode in (INTERRUPTED, 4), err
     assert 'interrupted' in err.strip().splitlines()[-1], err
     assert not child_processes(proc.pid)
+    # the run directory says what happened (it had logs and a half bag, no summary.json)
+    run_dir = next((tmp_path / 'early').iterdir())
+    doc = json.loads((run_dir / 'summary.json').read_text())
+    assert doc['stopped_by'] == 'interrupted', doc
+    if (run_dir / 'bag').is_dir():
+        assert (run_dir / 'bag' / 'metadata.yaml').is_file(), err
     runs = tmp_path / 'late'
     proc = subprocess.Popen([*MISSION, 'switch_2d', '--runs', str(runs)], env=ros_env,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,

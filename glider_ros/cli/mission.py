@@ -634,7 +634,7 @@ def _main(argv: list[str] | None) -> int:
                           loopback=not args.any_interface, composed=args.composed,
                           plan=plan, every=args.every)
     except GraphInterruptedError as exc:
-        say(str(exc))
+        say(str(exc) + (_unflown(run_dir, bag, str(exc)) if run_dir is not None else ''))
         return INTERRUPTED
     except RuntimeError as exc:
         say(f'{exc}\n(node logs in {log_dir})')
@@ -664,6 +664,21 @@ def _main(argv: list[str] | None) -> int:
     else:
         _print_summary(summary, sc, figures)
     return INTERRUPTED if interrupted else summary['exit_status']
+
+
+def _unflown(run_dir: Path, bag: Path | None, why: str) -> str:
+    """The run directory of a run interrupted before its flight: a ``summary.json`` saying so
+    (it had none), and the recorder's bag completed if it was stopped before it could close
+    it (a bag with no metadata.yaml); returns the rest of the line that says where."""
+    said = ''
+    if bag is not None and bag.is_dir() and not (bag / 'metadata.yaml').exists():
+        said = '; ' + recover_bag(bag)
+    summary = {'stopped_by': 'interrupted', 'reason': why, 'exit_status': INTERRUPTED,
+               'mission_flown': False, 'bag': str(bag) if bag is not None and bag.is_dir()
+               else None, 'run_dir': str(run_dir)}
+    with atomic_open(run_dir / 'summary.json', 'w') as f:
+        f.write(json.dumps(summary, indent=2) + '\n')
+    return f' (run: {run_dir}: summary.json, logs/{said})'
 
 
 def _print_summary(summary: dict[str, Any], sc: Scenario, figures: list[Path]) -> None:
