@@ -5,7 +5,6 @@ line and exit 130 (it gave a KeyboardInterrupt traceback, exit -2, or rclpy's "T
 
 from __future__ import annotations
 
-import ast
 import importlib
 import signal
 import subprocess
@@ -14,25 +13,16 @@ import time
 from pathlib import Path
 
 import pytest
+from test_cli_bad_input import EXECUTABLES
 
 from glider_ros import entry
 from glider_ros.model.scenario import config_dir
 
-REPO = Path(__file__).resolve().parent.parent
 BIN = Path(sys.executable).parent
 
 
-def _setup_executables() -> dict[str, str]:
-    tree = ast.parse((REPO / 'setup.py').read_text())
-    for node in tree.body:
-        if isinstance(node, ast.Assign) and any(
-                isinstance(t, ast.Name) and t.id == 'EXECUTABLES' for t in node.targets):
-            return ast.literal_eval(node.value)
-    raise AssertionError('setup.py has no EXECUTABLES')
-
-
 def test_every_executable_runs_its_commands_main() -> None:
-    targets = _setup_executables()
+    targets = EXECUTABLES  # setup.py's
     assert {t.removeprefix('glider_ros.entry:') for t in targets.values()} == set(entry.COMMANDS)
     for name, target in targets.items():
         func = target.removeprefix('glider_ros.entry:')
@@ -53,6 +43,28 @@ def _importing(pid: int) -> bool:
     return 'numpy' in maps or 'rclpy' in maps
 
 
+def _interrupted(name: str, argv: list[str], env: dict[str, str], cwd: Path, after: float
+                 ) -> tuple[int, str]:
+    """Run ``glider-<name> argv``, SIGINT it ``after`` s once its imports began (at once for
+    0); its (exit status, stderr)."""
+    proc = subprocess.Popen([str(BIN / f'glider-{name}'), *argv], env=env, cwd=cwd,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    try:
+        deadline = time.monotonic() + 30.0
+        while not _importing(proc.pid):
+            assert proc.poll() is None and time.monotonic() < deadline, proc.stderr.read()
+            time.sleep(0.002)
+        time.sleep(after)
+        proc.send_signal(signal.SIGINT)
+        _out, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    return proc.returncode, err
+
+
 @pytest.mark.parametrize('name', ['simulator', 'mission', 'analyze'])
 def test_ctrl_c_while_the_command_imports(name: str, ros_env: dict[str, str],
                                           tmp_path: Path) -> None:
@@ -61,21 +73,8 @@ def test_ctrl_c_while_the_command_imports(name: str, ros_env: dict[str, str],
                           '--params-file', str(scenario)],
             'mission': ['switch_2d', '--runs', str(tmp_path / 'runs')],
             'analyze': [str(tmp_path / 'no_bag')]}[name]
-    proc = subprocess.Popen([str(BIN / f'glider-{name}'), *argv], env=ros_env, cwd=tmp_path,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            start_new_session=True)
-    try:
-        deadline = time.monotonic() + 30.0
-        while not _importing(proc.pid):
-            assert proc.poll() is None and time.monotonic() < deadline, proc.stderr.read()
-            time.sleep(0.002)
-        proc.send_signal(signal.SIGINT)
-        _out, err = proc.communicate(timeout=60)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
-    assert proc.returncode == entry.INTERRUPTED, err
+    code, err = _interrupted(name, argv, ros_env, tmp_path, 0.0)
+    assert code == entry.INTERRUPTED, err
     assert err.splitlines() == [f'glider-{name}: interrupted'], err
     assert not (tmp_path / 'runs').exists()
 
@@ -84,20 +83,8 @@ def test_ctrl_c_while_glider_target_waits_for_guidance(ros_env: dict[str, str],
                                                        tmp_path: Path) -> None:
     """No guidance on the domain: a Ctrl-C while glider-target waits for the set_target
     service is one line and exit 130 (it exited 130 with nothing said)."""
-    proc = subprocess.Popen([str(BIN / 'glider-target'), '100', '0', '20', '--timeout', '60'],
-                            env=ros_env, cwd=tmp_path, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, start_new_session=True)
-    try:
-        deadline = time.monotonic() + 30.0
-        while not _importing(proc.pid):
-            assert proc.poll() is None and time.monotonic() < deadline, proc.stderr.read()
-            time.sleep(0.01)
-        time.sleep(3.0)  # the imports done, the node made: waiting for the service
-        proc.send_signal(signal.SIGINT)
-        _out, err = proc.communicate(timeout=60)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
-    assert proc.returncode == entry.INTERRUPTED, err
+    # 3 s after its imports began: they are done, the node made, waiting for the service
+    code, err = _interrupted('target', ['100', '0', '20', '--timeout', '60'], ros_env,
+                             tmp_path, 3.0)
+    assert code == entry.INTERRUPTED, err
     assert len(err.splitlines()) == 1 and err.startswith('glider-target: interrupted'), err

@@ -30,11 +30,12 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 
 from glider_ros.bag import reader
+from glider_ros.bag.metadata import BagSummary
 from glider_ros.cli.mission import BAG_INCOMPLETE
 from glider_ros.isolation import PROFILES_ENV
 from glider_ros.model.scenario import load_scenario
 from glider_ros.ros import qos
-from glider_ros.ros.graph import Graph, executable, missing, node_command
+from glider_ros.ros.graph import Graph, GraphNode, executable, missing, node_command
 from glider_ros.ros.status_rate import STATUS_PERIOD
 
 pytestmark = pytest.mark.graph
@@ -73,21 +74,31 @@ print(json.dumps({'published': n}), flush=True)
 '''
 
 
-def test_recorder_counts_what_dds_reports_lost(graph: Graph, tmp_path: Path) -> None:
-    bag = tmp_path / 'bag'
-    rec = graph.start('recorder', [*executable('recorder'), str(bag), '--topics', '/lossy'])
-    pub = graph.start('writer', [PYTHON, '-c', PUBLISHER, '3000', '/lossy', '5'])
+def _stalled_recording(graph: Graph, bag: Path, topic: str, writer_depth: int,
+                       *recorder_args: str) -> tuple[int, int, int, BagSummary, GraphNode]:
+    """A writer of 3000 samples on ``topic`` (history ``writer_depth``), its recorder into
+    ``bag`` SIGSTOPped 1.5 s meanwhile: (published, recorded, lost as the bag says, the bag's
+    summary, the recorder)."""
+    rec = graph.start('recorder', [*executable('recorder'), str(bag), '--topics', topic,
+                                   *recorder_args])
+    pub = graph.start('writer', [PYTHON, '-c', PUBLISHER, '3000', topic, str(writer_depth)])
     pub.wait_for_output('ready', UP_S)
     time.sleep(0.5)
-    os.killpg(rec.pid, signal.SIGSTOP)  # starved while the writer overwrites its 5 samples
+    os.killpg(rec.pid, signal.SIGSTOP)
     time.sleep(1.5)
     os.killpg(rec.pid, signal.SIGCONT)
     assert pub.wait(UP_S) == 0, pub.output()
     published = json.loads(pub.output().strip().splitlines()[-1])['published']
     assert rec.stop() == 0, rec.output()
     info = reader.summary(bag)
-    recorded = {t.name: t.message_count for t in info.topics}['/lossy']
-    lost = int(info.custom_data['messages_lost'])
+    recorded = {t.name: t.message_count for t in info.topics}[topic]
+    return published, recorded, int(info.custom_data['messages_lost']), info, rec
+
+
+def test_recorder_counts_what_dds_reports_lost(graph: Graph, tmp_path: Path) -> None:
+    # starved while the writer overwrites its 5 samples
+    published, recorded, lost, info, rec = _stalled_recording(graph, tmp_path / 'bag',
+                                                              '/lossy', 5)
     assert lost > 0 and recorded < published
     assert recorded + lost == published, (recorded, lost, published)
     assert info.custom_data['messages_lost_by_topic'] == f'/lossy={lost}'
@@ -99,21 +110,8 @@ def test_recorder_counts_what_its_own_queue_dropped(graph: Graph, tmp_path: Path
     stalled, the recorder's reader drops what overflows its queue and DDS reports nothing;
     the recorder counts the samples missing between two it took (their publication sequence
     numbers) as lost."""
-    bag = tmp_path / 'bag'
-    rec = graph.start('recorder', [*executable('recorder'), str(bag), '--topics', '/deep',
-                                   '--ros-args', '-p', 'queue_depth:=5'])
-    pub = graph.start('writer', [PYTHON, '-c', PUBLISHER, '3000', '/deep', '10000'])
-    pub.wait_for_output('ready', UP_S)
-    time.sleep(0.5)
-    os.killpg(rec.pid, signal.SIGSTOP)
-    time.sleep(1.5)
-    os.killpg(rec.pid, signal.SIGCONT)
-    assert pub.wait(UP_S) == 0, pub.output()
-    published = json.loads(pub.output().strip().splitlines()[-1])['published']
-    assert rec.stop() == 0, rec.output()
-    info = reader.summary(bag)
-    recorded = {t.name: t.message_count for t in info.topics}['/deep']
-    lost = int(info.custom_data['messages_lost'])
+    published, recorded, lost, info, _rec = _stalled_recording(
+        graph, tmp_path / 'bag', '/deep', 10000, '--ros-args', '-p', 'queue_depth:=5')
     assert lost > 0 and recorded + lost == published, (recorded, lost, published)
     assert info.custom_data['messages_lost_by_topic'] == f'/deep={lost}'
 
