@@ -47,8 +47,10 @@ def run(module: str) -> object:
     through as KeyboardInterrupt, exits 130 with one line."""
     held: list[int] = []
     previous = signal.signal(signal.SIGINT, lambda signum, _frame: held.append(signum))
-    main = importlib.import_module(module).main
-    signal.signal(signal.SIGINT, previous)
+    try:
+        main = importlib.import_module(module).main
+    finally:
+        signal.signal(signal.SIGINT, previous)
     if held:
         _interrupted()
     try:
