@@ -130,8 +130,8 @@ while pub.get_subscription_count() == 0:
 time.sleep(1.0)
 print('ready', flush=True)
 k, t0 = 0, time.monotonic()
-while time.monotonic() - t0 < float(sys.argv[1]):  # 2,000 messages/s
-    for _ in range(20):
+while time.monotonic() - t0 < float(sys.argv[1]):  # 1,000 messages/s: a 3 s stall is 3,000,
+    for _ in range(10):  # within a plain writer's 5,000 (Fast DDS's limit; 2,000/s lost 468)
         pub.publish(String(data=str(k)))
         k += 1
     time.sleep(0.01)
@@ -144,7 +144,7 @@ def test_hand_started_recorder_without_a_profile_survives_stalls(graph: Graph,
                                                                  ros_env: dict[str, str],
                                                                  tmp_path: Path) -> None:
     """A recorder started by hand without a Fast DDS profile (ROS_AUTOMATIC_DISCOVERY_RANGE
-    LOCALHOST, as the README's first steps) and a plain rclpy writer of 2,000 messages/s:
+    LOCALHOST, as the README's first steps) and a plain rclpy writer of 1,000 messages/s:
     three 3 s stalls of the recorder lose nothing (with Fast DDS's own 1 s shared-memory
     health check 4 of 8 such runs lost messages, none reported by DDS; glider_ros processes
     without a profile now load config/fastdds_shm.xml: 0 of 8)."""
@@ -327,7 +327,11 @@ def test_every_node_answers_list_parameters(graph: Graph, ros_env: dict[str, str
         executor.add_node(node)
         spin = lambda t: executor.spin_once(timeout_sec=t)  # noqa: E731
         graph.wait_until(lambda: not missing(node, '/glider'), UP_S, 'the graph', spin)
-        for name in ('simulator', 'controller', 'guidance', 'recorder'):
+        for name, up in (('simulator', 'simulator up'), ('controller', 'controller up'),
+                         ('guidance', 'guidance up'), ('recorder', 'recording into')):
+            # built (its parameter services exist from the node's start; it answers once it
+            # spins: guidance took over 1 s more to build on a loaded machine)
+            graph.nodes[name].wait_for_output(up, UP_S)
             client = node.create_client(ListParameters, f'/glider/{name}/list_parameters')
             graph.wait_until(client.service_is_ready, UP_S, f'{name} list_parameters', spin)
             t0 = time.monotonic()

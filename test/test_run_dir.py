@@ -78,7 +78,8 @@ def test_recorded_run_directory(ros_env: dict[str, str], tmp_path: Path) -> None
     assert abs(ours['max_depth_m'] - ref['max_depth_m']) < TOL_M
     assert ours['dives'] >= 2 and ours['ballast_pumped_kg'] > 0.0
     # issue 10 item 12: the bag's metric set is the run's (plus the bag's extras)
-    extras = {'dives', 'ballast_pumped_kg', 'mass_travel_m', 'scenario'}
+    extras = {'dives', 'ballast_pumped_kg', 'mass_travel_m', 'scenario', 'messages_lost',
+              'messages_lost_by_topic'}
     assert set(ours) == set(doc['metrics']) | extras == set(ref) | extras
     for key in ('target_reached_time_s', 'closest_approach_time_s', 'mission_time_s'):
         assert abs(ours[key] - doc['metrics'][key]) < 1e-6, key

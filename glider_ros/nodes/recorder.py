@@ -93,7 +93,10 @@ class _Recorded:
     lost_event: EventHandler | None = None
     lost: int = 0  # messages DDS reported lost on this subscription
     lost_said: float = -1e9  # monotonic time of the last warning
-    writers: int = 0  # publishers of the topic at the last discovery
+    #: whether the topic ever had several writers (then never checked for jumps again: the
+    #: samples of writers that came or went between two discoveries interleave, and their
+    #: numbers, close to each other (/diagnostics: every node's), read as jumps)
+    shared: bool = False
     #: publication sequence number of the last sample taken (-1: none yet, or several
     #: writers); a writer re-created (a node restarted) starts lower and is followed once past
     last_sequence: int = -1
@@ -170,12 +173,10 @@ class Recorder(Node):
     def discover(self) -> None:
         """Subscribe to topics that appeared since the last call."""
         for name, entry in self._recorded.items():
-            writers = self.count_publishers(name)
-            if writers > 1 or entry.writers > 1:  # several sequences interleave: start over
-                entry.last_sequence = -1
             # a writer matched again (after a stall longer than the discovery lease) goes on
             # with its own numbers: what it published meanwhile is missing
-            entry.writers = writers
+            if not entry.shared and self.count_publishers(name) > 1:
+                entry.shared = True  # several sequences interleave: no jump is a loss now
         for name, types in self.get_topic_names_and_types():
             if name in self._recorded or name in self._skipped:
                 continue
@@ -198,7 +199,7 @@ class Recorder(Node):
                 self.get_logger().warning(f'not recording {name} ({type_name}): {err}')
                 continue
             entry = _Recorded(None, msg_type, channel,  # type: ignore[arg-type]
-                              writers=len(infos))
+                              shared=len(infos) > 1)
             events = SubscriptionEventCallbacks(
                 message_lost=lambda info, e=entry, n=name: self._on_lost(n, e, info),
                 use_default_callbacks=False)
@@ -253,7 +254,7 @@ class Recorder(Node):
             data, info = taken
             write(entry.channel, data, info['received_timestamp'], info['source_timestamp'])
             sequence = info['publication_sequence_number']  # None: the middleware has none
-            if entry.writers <= 1 and sequence is not None:  # one writer: a jump is a loss
+            if not entry.shared and sequence is not None:  # one writer: a jump is a loss
                 if entry.last_sequence >= 0 and sequence > entry.last_sequence + 1:
                     self._on_missing(entry.subscription.topic_name, entry,
                                      sequence - entry.last_sequence - 1)
