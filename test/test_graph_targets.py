@@ -269,7 +269,9 @@ def test_real_time_never_integrates_an_old_command(graph: Graph, client: Client)
         t_during = client.odom_t[-1]
     finally:
         os.killpg(ctrl.pid, signal.SIGCONT)
-    assert t_during - last_cmd <= 0.1 * (2 + 1) + 1e-6, (t_during, last_cmd)
+    # command_max_age (2) periods, the step under way, and one for the probe: a controller
+    # stopped between its deliveries leaves the probe one command behind the simulator
+    assert t_during - last_cmd <= 0.1 * (2 + 1 + 1) + 1e-6, (t_during, last_cmd)
     t_resumed = client.odom_t[-1]
     client.spin_until(lambda: client.odom_t[-1] > t_resumed + 10.0, 30.0, 'the mission to go on')
     log = procs['simulator'].output()
