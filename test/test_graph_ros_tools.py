@@ -230,12 +230,13 @@ def test_every_node_reports_diagnostics_at_1_hz(bag: Path, recorded_run: Path) -
         times = [t for t, _ in reports]
         # between the 1 Hz reports a node may report at once on an event: the recorder when
         # a topic's first message is written (a mission runner waits for that), at most one
-        # a recorded topic; the others on a change of state (at most 2 in this mission)
+        # a recorded topic; the others on a change of state (at most 3 in this mission: the
+        # guidance's inputs, target and mission state as the flight begins, CI: 3 in 170 ms)
         cadence = [times[0]]  # each next report at least 0.8 s after the last kept
         for t in times[1:]:
             if t - cadence[-1] >= 0.8e9:
                 cadence.append(t)
-        extra = len(reader.topics(bag)) if node == 'recorder' else 2
+        extra = len(reader.topics(bag)) if node == 'recorder' else 3
         assert len(times) - len(cadence) <= extra, (node, times)
         times = cadence
         gaps = [(b - a) / 1e9 for a, b in itertools.pairwise(times)]
