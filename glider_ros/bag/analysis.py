@@ -516,6 +516,13 @@ def recorder_losses(custom: Mapping[str, str]) -> dict[str, int] | None:
     return {topic: int(n) for topic, n in pairs}
 
 
+def losses_text(lost: Mapping[str, int]) -> str:
+    """``the recorder lost N message(s) (topic=n, ...)`` of :func:`recorder_losses`' count, in
+    its order."""
+    return (f'the recorder lost {sum(lost.values())} message(s) ('
+            + ', '.join(f'{topic}={n}' for topic, n in lost.items()) + ')')
+
+
 def run_outcome(custom: dict[str, str], outcome: Outcome, reason: OutcomeReason
                 ) -> tuple[Outcome, OutcomeReason]:
     """The mission's outcome from the guidance's last (``outcome``, ``reason``) and the bag's

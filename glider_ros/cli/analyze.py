@@ -21,7 +21,13 @@ import sys
 from pathlib import Path
 
 from glider_ros.atomic import atomic_open
-from glider_ros.bag.analysis import depth_bounds, load_series, mission_metrics, write_csv
+from glider_ros.bag.analysis import (
+    depth_bounds,
+    load_series,
+    losses_text,
+    mission_metrics,
+    write_csv,
+)
 from glider_ros.bag.plots import plot_all
 from glider_ros.bag.reader import check_bag
 from glider_ros.cli.output import OneLineParser, jsonable, pipe_safe, refuse
@@ -85,9 +91,8 @@ def main(argv: list[str] | None = None) -> int:
     except (OSError, ValueError) as err:
         return refuse(PROG, err)
     if metrics.get('messages_lost'):
-        print(f"glider-analyze: the recorder lost {metrics['messages_lost']} message(s) ("
-              + ', '.join(f'{t}={n}' for t, n in metrics['messages_lost_by_topic'].items())
-              + '): the figures and metrics have gaps there', file=sys.stderr)
+        print(f"glider-analyze: {losses_text(metrics['messages_lost_by_topic'])}: the figures "
+              'and metrics have gaps there', file=sys.stderr)
     for path in files:
         print(path)
     return 0

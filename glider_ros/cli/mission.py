@@ -50,7 +50,7 @@ from rclpy.validate_namespace import validate_namespace
 
 from glider_ros.atomic import atomic_open
 from glider_ros.bag import reader
-from glider_ros.bag.analysis import recorder_losses, stop_custom_data
+from glider_ros.bag.analysis import losses_text, recorder_losses, stop_custom_data
 from glider_ros.bag.metadata import BagSummary, write_metadata_file
 from glider_ros.bag.mission_info import scenario_custom_data
 from glider_ros.cli.output import (
@@ -250,8 +250,7 @@ def bag_incomplete(lost: dict[str, int] | None, short: list[str]) -> str | None:
     runner's ``short`` findings), or None when it misses nothing."""
     said = []
     if lost:
-        said.append(f'the recorder lost {sum(lost.values())} message(s) (' + ', '.join(
-            f'{topic}={n}' for topic, n in sorted(lost.items())) + ')')
+        said.append(losses_text(dict(sorted(lost.items()))))
     said += short
     return '; '.join(said) + ': the bag is incomplete' if said else None
 
